@@ -1,0 +1,226 @@
+"""The parsed, validated, immutable kitchen layout.
+
+A `Layout` is what every other layer reads: the terrain grid, the two chefs'
+starts and roles, the recipe book (orders, values, cook times) and the trial
+clock. Interactable tiles get stable integer *position ids* (row-major order
+over the grid), which prompts and subtask graphs use to name places.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+from enum import StrEnum
+from functools import cached_property
+
+from pydantic import BaseModel, ConfigDict, Field
+
+Cell = tuple[int, int]
+"""A grid cell as (x, y): x to the right, y down, (0, 0) the top-left corner."""
+
+INGREDIENTS: tuple[str, ...] = ("onion", "tomato")
+
+
+class Tile(StrEnum):
+    """Terrain characters, as in Overcooked-AI's grids."""
+
+    FLOOR = " "
+    COUNTER = "X"
+    POT = "P"
+    ONION = "O"
+    TOMATO = "T"
+    DISH = "D"
+    SERVING = "S"
+
+
+INTERACTABLE: frozenset[str] = frozenset("XPOTDS")
+TILE_NAMES: dict[str, str] = {
+    "X": "counter",
+    "P": "pot",
+    "O": "onion dispenser",
+    "T": "tomato dispenser",
+    "D": "dish dispenser",
+    "S": "serving window",
+}
+
+
+class Position(BaseModel):
+    """One interactable tile and its stable id."""
+
+    model_config = ConfigDict(frozen=True)
+
+    id: int
+    x: int
+    y: int
+    tile: Tile
+
+    @property
+    def cell(self) -> Cell:
+        return (self.x, self.y)
+
+    @property
+    def kind(self) -> str:
+        """Readable tile name ("counter", "pot", ...)."""
+        return TILE_NAMES[self.tile.value]
+
+
+def recipe_key(ingredients: tuple[str, ...] | list[str]) -> tuple[str, ...]:
+    """A recipe is a multiset of ingredients: keep it as a sorted tuple."""
+    return tuple(sorted(ingredients))
+
+
+class Order(BaseModel):
+    """A recipe on the menu, with the points it is worth when served."""
+
+    model_config = ConfigDict(frozen=True)
+
+    ingredients: tuple[str, ...]
+    value: int = Field(ge=0)
+    bonus: bool = False
+
+    @property
+    def recipe(self) -> tuple[str, ...]:
+        return recipe_key(self.ingredients)
+
+    def describe(self) -> str:
+        counts = Counter(self.ingredients)
+        parts = [f"{n} {name}{'s' if n > 1 else ''}" for name, n in sorted(counts.items())]
+        return " + ".join(parts)
+
+
+class Rules(BaseModel):
+    """Scoring and cooking settings.
+
+    Cook time of a soup: `recipe_cook_times` for a listed recipe, else
+    `ingredient_cook_times` summed over its ingredients, else `cook_time`
+    (Overcooked-AI's precedence, which decides cook times of soups that are
+    on no order too).
+    """
+
+    model_config = ConfigDict(frozen=True)
+
+    pot_capacity: int = Field(default=3, ge=1, le=3)
+    cook_time: int = Field(default=20, ge=0)
+    ingredient_cook_times: dict[str, int] | None = None
+    recipe_cook_times: dict[tuple[str, ...], int] = Field(default_factory=dict)
+    order_bonus: int = Field(default=2, ge=0)
+    partial_credit: bool = False
+    order_mode: str = Field(default="menu", pattern="^(menu|queue)$")
+    """"menu": any listed recipe scores (Overcooked-AI); "queue": the orders
+    are served one after another, and only the current one scores (HRT-ML)."""
+
+    def soup_cook_time(self, ingredients: tuple[str, ...]) -> int:
+        key = recipe_key(ingredients)
+        if key in self.recipe_cook_times:
+            return self.recipe_cook_times[key]
+        if self.ingredient_cook_times:
+            return sum(self.ingredient_cook_times.get(i, 0) for i in key)
+        return self.cook_time
+
+
+class Trial(BaseModel):
+    """The trial clock: how long a game lasts and how long a tick is."""
+
+    model_config = ConfigDict(frozen=True)
+
+    seconds: float = Field(default=60.0, gt=0)
+    tick_seconds: float = Field(default=0.25, gt=0)
+
+    @property
+    def ticks(self) -> int:
+        return round(self.seconds / self.tick_seconds)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """An immutable, validated kitchen. Build one with `hrtml_core.kitchen.load_layout`."""
+
+    name: str
+    terrain: tuple[str, ...]
+    """Rows of tile characters; the chefs' start cells are floor here."""
+    starts: tuple[Cell, Cell]
+    """Start cells of chef 0 and chef 1 (the grid's `1` and `2`)."""
+    orders: tuple[Order, ...]
+    rules: Rules = field(default_factory=Rules)
+    trial: Trial = field(default_factory=Trial)
+    robot: int = 0
+    """Index of the robot's chef (0 or 1); the other one is the human."""
+    description: str = ""
+    source: str = "<memory>"
+
+    @property
+    def human(self) -> int:
+        return 1 - self.robot
+
+    @property
+    def width(self) -> int:
+        return len(self.terrain[0])
+
+    @property
+    def height(self) -> int:
+        return len(self.terrain)
+
+    def tile(self, cell: Cell) -> str:
+        x, y = cell
+        return self.terrain[y][x]
+
+    def in_bounds(self, cell: Cell) -> bool:
+        x, y = cell
+        return 0 <= x < self.width and 0 <= y < self.height
+
+    def is_free(self, cell: Cell) -> bool:
+        """Whether a chef can stand on the cell (floor)."""
+        return self.in_bounds(cell) and self.tile(cell) == " "
+
+    @cached_property
+    def free_cells(self) -> tuple[Cell, ...]:
+        """Floor cells (starts included), row-major."""
+        return tuple(
+            (x, y)
+            for y, row in enumerate(self.terrain)
+            for x, ch in enumerate(row)
+            if ch == " "
+        )
+
+    @cached_property
+    def positions(self) -> tuple[Position, ...]:
+        """Interactable tiles with their ids, in row-major order."""
+        out: list[Position] = []
+        for y, row in enumerate(self.terrain):
+            for x, ch in enumerate(row):
+                if ch in INTERACTABLE:
+                    out.append(Position(id=len(out), x=x, y=y, tile=Tile(ch)))
+        return tuple(out)
+
+    @cached_property
+    def position_at(self) -> dict[Cell, Position]:
+        """Cell -> position, for interactable cells."""
+        return {p.cell: p for p in self.positions}
+
+    def position(self, position_id: int) -> Position:
+        """The position with this id; KeyError naming the valid range otherwise."""
+        if not 0 <= position_id < len(self.positions):
+            raise KeyError(
+                f"no position {position_id} in layout {self.name!r} "
+                f"(ids run from 0 to {len(self.positions) - 1})"
+            )
+        return self.positions[position_id]
+
+    def positions_of(self, tile: Tile | str) -> tuple[Position, ...]:
+        t = Tile(tile)
+        return tuple(p for p in self.positions if p.tile == t)
+
+    @cached_property
+    def ingredients_available(self) -> frozenset[str]:
+        kinds = {ch for row in self.terrain for ch in row}
+        return frozenset(
+            name for name, ch in (("onion", "O"), ("tomato", "T")) if ch in kinds
+        )
+
+    def order_value(self, ingredients: tuple[str, ...]) -> int | None:
+        """Points of a listed recipe, or None when it is on no order."""
+        key = recipe_key(ingredients)
+        for order in self.orders:
+            if order.recipe == key:
+                return order.value
+        return None
