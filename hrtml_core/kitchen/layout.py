@@ -84,7 +84,9 @@ class Order(BaseModel):
 
     def describe(self) -> str:
         counts = Counter(self.ingredients)
-        parts = [f"{n} {name}{'s' if n > 1 else ''}" for name, n in sorted(counts.items())]
+        plural = {"onion": "onions", "tomato": "tomatoes"}
+        parts = [f"{n} {plural.get(name, name) if n > 1 else name}"
+                 for name, n in sorted(counts.items())]
         return " + ".join(parts)
 
 
