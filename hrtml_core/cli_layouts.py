@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from hrtml_core.kitchen.fluency import critical_cells, fluency
-from hrtml_core.kitchen.layout import Layout
-from hrtml_core.kitchen.layout_files import builtin_layout_names, load_layout
-from hrtml_core.kitchen.render import render_layout
+if TYPE_CHECKING:
+    from hrtml_core.kitchen.layout import Layout
 
 layouts_app = typer.Typer(
     help="List the built-in kitchens, or show one (a name or a .toml/.layout path).",
@@ -19,8 +17,10 @@ layouts_app = typer.Typer(
 )
 
 
-def layout_summary(layout: Layout) -> dict[str, Any]:
+def layout_summary(layout: "Layout") -> dict[str, Any]:
     """The JSON form of a layout: size, fluency, critical cells, positions, orders."""
+    from hrtml_core.kitchen.fluency import critical_cells, fluency
+
     return {
         "name": layout.name,
         "width": layout.width,
@@ -43,7 +43,7 @@ def layout_summary(layout: Layout) -> dict[str, Any]:
     }
 
 
-def _orders_text(layout: Layout) -> str:
+def _orders_text(layout: "Layout") -> str:
     return "; ".join(
         f"{o.describe()} ({o.value}{' bonus' if o.bonus else ''})" for o in layout.orders
     )
@@ -57,6 +57,9 @@ def list_layouts(
     """List the built-in layouts: name, size, fluency and orders."""
     if ctx.invoked_subcommand is not None:
         return
+    from hrtml_core.kitchen.fluency import fluency
+    from hrtml_core.kitchen.layout_files import builtin_layout_names, load_layout
+
     layouts = [load_layout(name) for name in builtin_layout_names()]
     if as_json:
         rows = [{k: v for k, v in layout_summary(lay).items()
@@ -81,6 +84,10 @@ def show_layout(
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a picture.")] = False,
 ) -> None:
     """Render a layout with its position ids and critical cells."""
+    from hrtml_core.kitchen.fluency import critical_cells, fluency
+    from hrtml_core.kitchen.layout_files import load_layout
+    from hrtml_core.kitchen.render import render_layout
+
     lay = load_layout(layout)
     if as_json:
         typer.echo(json.dumps(layout_summary(lay), indent=2))
