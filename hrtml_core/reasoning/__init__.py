@@ -1,0 +1,1 @@
+"""Reasoning calls: request kinds, contexts, response models, backends and the call path."""

@@ -1,0 +1,177 @@
+"""Reasoning requests: one shape for every call the Coordinator and Manager make.
+
+A request has a kind, a structured context (pydantic: what the prompts are
+rendered from and what the store logs), the live `Situation` (the objects the
+rules backend computes from: layout, state, graph, cost table) and the
+pydantic response model every backend must fill.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import TYPE_CHECKING, Any, Literal
+
+from pydantic import BaseModel, Field
+
+from hrtml_core.graph.revisions import Revision
+from hrtml_core.graph.subtask import Chef, Subtask
+
+if TYPE_CHECKING:
+    from hrtml_core.graph.graph import SubtaskGraph
+    from hrtml_core.kitchen.layout import Layout, Order
+    from hrtml_core.kitchen.state import Event, KitchenState
+    from hrtml_core.planning.costs import CostTable
+
+
+class RequestKind(StrEnum):
+    GENERATE_GRAPH = "generate_graph"
+    CLASSIFY = "classify_message"
+    REVISE = "revise_graph"
+    SUGGEST = "suggest"
+    ASSIGN = "assign"
+    JUDGE = "judge_status"
+
+
+# ------------------------------------------------------------ responses ----
+
+class GraphAnswer(BaseModel):
+    """Answer to GENERATE_GRAPH: the subtasks of the graph for the current order."""
+
+    subtasks: list[Subtask] = Field(max_length=40)
+
+
+class Classification(BaseModel):
+    """Answer to CLASSIFY: HRT-ML's query types.
+
+    1 structure change, 2 preference, 3 temporary subtask, 0 unsure (then
+    `question` is a short clarifying question for the human).
+    """
+
+    query_type: Literal[0, 1, 2, 3]
+    question: str = Field(default="", max_length=200)
+
+
+class RevisionAnswer(BaseModel):
+    """Answer to REVISE: the graph changes and one short sentence back to the human."""
+
+    reply: str = Field(max_length=200)
+    revisions: list[Revision] = Field(default_factory=list, max_length=12)
+
+
+class SuggestionAnswer(BaseModel):
+    """Answer to SUGGEST: HRT-ML's two proactive suggestions plus the change to accept."""
+
+    coordinator_suggestion: str = Field(max_length=200)
+    preference_suggestion: str = Field(default="", max_length=200)
+    revisions: list[Revision] = Field(default_factory=list, max_length=12)
+
+
+class AssignmentAnswer(BaseModel):
+    """Answer to ASSIGN: a subtask for each free chef and an instruction for the human."""
+
+    robot_subtask: int | None = None
+    human_subtask: int | None = None
+    instruction: str = Field(default="", max_length=200)
+
+
+class StatusAnswer(BaseModel):
+    """Answer to JUDGE: which subtasks the last interacts finished."""
+
+    finished_subtask_ids: list[int] = Field(default_factory=list, max_length=20)
+
+
+RESPONSE_MODELS: dict[RequestKind, type[BaseModel]] = {
+    RequestKind.GENERATE_GRAPH: GraphAnswer,
+    RequestKind.CLASSIFY: Classification,
+    RequestKind.REVISE: RevisionAnswer,
+    RequestKind.SUGGEST: SuggestionAnswer,
+    RequestKind.ASSIGN: AssignmentAnswer,
+    RequestKind.JUDGE: StatusAnswer,
+}
+
+
+# -------------------------------------------------------------- context ----
+
+class ChefView(BaseModel):
+    role: Chef
+    cell: tuple[int, int]
+    facing: str
+    holding: str
+    subtask: int | None = None
+
+
+class KitchenView(BaseModel):
+    """The kitchen as prompts describe it."""
+
+    layout: str
+    tick: int
+    ticks_left: int
+    recipe: str
+    positions: list[str]
+    """One line per position: "7: counter at (3, 0), holding an onion"."""
+    chefs: list[ChefView]
+    picture: str
+
+
+class Context(BaseModel):
+    """The structured context of a request (rendered into prompts, logged in the store)."""
+
+    kitchen: KitchenView
+    graph: str = ""
+    message: str = ""
+    history: list[str] = Field(default_factory=list)
+    query_type: int | None = None
+    free: list[Chef] = Field(default_factory=list)
+    events: list[str] = Field(default_factory=list)
+    extra: dict[str, Any] = Field(default_factory=dict)
+
+
+@dataclass
+class Situation:
+    """The live objects behind a request, for the rules backend and for checking answers."""
+
+    layout: Layout
+    state: KitchenState
+    costs: CostTable
+    order: Order | None
+    graph: SubtaskGraph | None = None
+    robot: int = 0
+    message: str = ""
+    history: list[str] = field(default_factory=list)
+    query_type: int | None = None
+    free: tuple[Chef, ...] = ()
+    events: list[Event] = field(default_factory=list)
+    previous: KitchenState | None = None
+    assigned: dict[str, int | None] = field(default_factory=dict)
+    """Subtask id per chef ("robot", "human") as the Manager has it."""
+
+    @property
+    def human(self) -> int:
+        return 1 - self.robot
+
+    def chef_index(self, who: Chef) -> int:
+        return self.robot if who == "robot" else self.human
+
+
+@dataclass
+class Request:
+    kind: RequestKind
+    context: Context
+    situation: Situation
+    messages: list[dict[str, str]] = field(default_factory=list)
+    """Chat messages rendered from the prompt set (LLM backends use these)."""
+
+    @property
+    def response_model(self) -> type[BaseModel]:
+        return RESPONSE_MODELS[self.kind]
+
+
+@dataclass
+class Completion:
+    """What a backend returns: a filled response model or raw JSON text, and its usage."""
+
+    answer: BaseModel | None = None
+    text: str | None = None
+    tokens_in: int = 0
+    tokens_out: int = 0
