@@ -25,6 +25,7 @@ from hrtml_core.plugins import (
     get_plugin_manager,
 )
 
+from hrtml_core.cli_chat import chat_command
 from hrtml_core.cli_layouts import layouts_app
 
 
@@ -85,6 +86,7 @@ def make_app() -> typer.Typer:
         """Human-robot teaming with language feedback in an Overcooked-style kitchen."""
 
     new_app.command("plugins")(plugins_command)
+    new_app.command("chat")(chat_command)
 
     # --- Other built-in commands and sub-apps go here (play, eval, study, report, ...) ---
     if layouts_app is not None:

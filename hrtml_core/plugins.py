@@ -26,6 +26,8 @@ BUILT_IN = "built-in"
 DEFAULT_PLUGINS: tuple[str, ...] = (
     # Only modules that actually implement a hook; add the others as they land.
     "hrtml_plugins.planners",
+    "hrtml_plugins.llm_backends",
+    "hrtml_plugins.feedback_modes",
 )
 
 KINDS: dict[str, str] = {

@@ -40,8 +40,19 @@ class Scorer:
         return self.orders
 
     def current_order(self, served: int) -> Order | None:
+        """The order to cook next: the queue's current one, or in menu mode the best-paying
+        one per tick of work (cook time plus about 8 ticks per ingredient)."""
         found = self.candidates(served)
-        return found[0] if found else None
+        if not found:
+            return None
+        if len(found) == 1:
+            return found[0]
+
+        def rate(order: Order) -> float:
+            work = self.rules.soup_cook_time(order.ingredients) + 8 * len(order.ingredients)
+            return order_points(order, self.rules.order_bonus) / max(work, 1)
+
+        return max(found, key=rate)
 
     def points(self, ingredients: tuple[str, ...], served: int) -> int:
         queued = self.rules.order_mode == "queue" and self.orders

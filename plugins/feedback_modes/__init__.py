@@ -1,0 +1,12 @@
+"""Built-in feedback modes: inactive, passive, active, superactive."""
+
+from __future__ import annotations
+
+from hrtml_core.hookspecs import Register, hookimpl
+from hrtml_plugins.feedback_modes.basic import ActiveMode, InactiveMode, PassiveMode, SuperactiveMode
+
+
+@hookimpl
+def register_feedback_modes(register: Register) -> None:
+    for mode in (InactiveMode, PassiveMode, ActiveMode, SuperactiveMode):
+        register(mode.name, mode)

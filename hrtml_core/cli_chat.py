@@ -1,0 +1,72 @@
+"""`hrtml chat`: talk to the Coordinator outside a game, to see what the robot understood."""
+
+from __future__ import annotations
+
+import json
+import sys
+from typing import Annotated, Any
+
+import typer
+
+
+def _exchange(session: Any, text: str) -> dict[str, Any]:
+    """Send one message through a live session's Coordinator; report what changed."""
+    before = session.coordinator.graph.to_json()
+    reply = session.say(text)
+    return {
+        "query_type": reply.query_type if reply else None,
+        "reply": reply.text if reply else "",
+        "awaiting_answer": bool(reply and reply.awaiting),
+        "graph_before": before,
+        "graph_after": session.coordinator.graph.to_json(),
+        "changes": list(reply.changes) if reply else [],
+    }
+
+
+def chat_command(
+    layout: Annotated[str, typer.Option("--layout", "-l", help="A built-in name or a file.")]
+    = "easy",
+    llm: Annotated[str, typer.Option("--llm", help="Reasoning backend.")] = "rules",
+    message: Annotated[list[str] | None, typer.Option(
+        "--message", "-m", help="Send this message (repeat for a conversation) and exit.")]
+    = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON per message.")] = False,
+) -> None:
+    """Talk to the robot's Coordinator about the plan, without playing.
+
+    Each message is classified (1 structure, 2 preference, 3 temporary, 0 unsure),
+    the subtask graph revised, and the robot's reply printed. Without --message,
+    a prompt reads messages until an empty line or end of input.
+    """
+    from hrtml_core.framework.humans import ScriptedHuman
+    from hrtml_core.framework.session import Session, SessionConfig
+
+    session = Session(SessionConfig(layout=layout, mode="passive", backend=llm),
+                      ScriptedHuman())
+
+    def show(result: dict[str, Any]) -> None:
+        if as_json:
+            typer.echo(json.dumps(result, indent=2))
+            return
+        kind = {0: "unsure", 1: "structure change", 2: "preference", 3: "temporary subtask"}
+        typer.echo(f"robot ({kind.get(result['query_type'], 'answer')}): {result['reply']}")
+        for line in result["changes"]:
+            typer.echo(f"  changed: {line}")
+
+    if message:
+        for text in message:
+            show(_exchange(session, text))
+        return
+    interactive = sys.stdin.isatty()
+    if interactive:
+        typer.echo(f"Chatting with the robot on {session.layout.name} "
+                   f"({session.coordinator.graph.order.describe()}). Empty line to stop.")
+        typer.echo(session.coordinator.graph.to_text())
+    while True:
+        try:
+            text = input("you: " if interactive else "")
+        except EOFError:
+            break
+        if not text.strip():
+            break
+        show(_exchange(session, text))

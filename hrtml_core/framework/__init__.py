@@ -1,0 +1,1 @@
+"""The framework: Coordinator, Manager, robot agent, session (they use plugins through protocols)."""

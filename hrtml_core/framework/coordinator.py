@@ -1,0 +1,161 @@
+"""The Coordinator: builds the subtask graph and revises it through dialogue.
+
+HRT-ML's decision tree: classify the human's message (1 structure change,
+2 preference, 3 temporary subtask, 0 unsure -> ask a short question and
+wait), apply the matching revision, reply in one sentence. On request of the
+feedback mode it also makes proactive suggestions, which the human accepts
+("yes", "ok") or drops ("no").
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from hrtml_core.graph.graph import GraphError, SubtaskGraph
+from hrtml_core.graph.revisions import Revision
+from hrtml_core.graph.subtask import Status, Subtask
+from hrtml_core.reasoning.caller import CallRecord, Reasoner
+from hrtml_core.reasoning.requests import (
+    Classification,
+    GraphAnswer,
+    RequestKind,
+    RevisionAnswer,
+    Situation,
+    SuggestionAnswer,
+)
+
+_YES = re.compile(r"^\s*(y|yes|yeah|yep|yup|ok|okay|k|sure|sounds good|good idea|do it|"
+                  r"agreed|fine|alright|all right|let'?s do it|go ahead)\b", re.I)
+_NO = re.compile(r"^\s*(n|no|nope|nah|not now|no thanks|don'?t|skip|never mind|nevermind)\b",
+                 re.I)
+
+
+@dataclass
+class Reply:
+    """What the robot says back, and what changed."""
+
+    text: str
+    kind: str
+    """reply | question | suggestion | ack"""
+    query_type: int | None = None
+    changes: list[str] = field(default_factory=list)
+    awaiting: bool = False
+    """Whether the robot waits for the human's answer (the conversation stays open)."""
+    revisions: list[Revision] = field(default_factory=list)
+
+
+def _note_key(s: Subtask) -> tuple[str, str | None, str]:
+    return (s.task_type.value, s.item, s.name)
+
+
+class Coordinator:
+    """Owns the current subtask graph and the dialogue about it."""
+
+    def __init__(self, reasoner: Reasoner, record: Callable[[CallRecord], None] | None = None):
+        self.reasoner = reasoner
+        self.record = record or (lambda r: None)
+        self.graph: SubtaskGraph | None = None
+        self.soups = 0
+        self.pending_question: str | None = None
+        self.pending_suggestion: SuggestionAnswer | None = None
+        self._notes: dict[tuple[str, str | None, str], tuple[str, str | None]] = {}
+
+    def _call(self, kind: RequestKind, situation: Situation):
+        result = self.reasoner.call(kind, situation)
+        self.record(result.record)
+        return result.answer
+
+    # ------------------------------------------------------------- graphs --
+    def start_order(self, situation: Situation) -> SubtaskGraph:
+        """Build the graph for the current order, keeping the human's notes."""
+        situation.graph = None
+        answer = self._call(RequestKind.GENERATE_GRAPH, situation)
+        assert isinstance(answer, GraphAnswer)
+        subtasks = [s.model_copy(update={"status": Status.UNKNOWN, "assignee": None,
+                                          "running_time": 0}) for s in answer.subtasks]
+        for s in subtasks:
+            kept = self._notes.get(_note_key(s))
+            if kept and not s.notes:
+                s.notes, s.preferred = kept[0], kept[1]
+        self.graph = SubtaskGraph(subtasks, situation.layout, situation.order, soup=self.soups,
+                                  costs=situation.costs)
+        self.soups += 1
+        return self.graph
+
+    def _remember_notes(self) -> None:
+        if self.graph is None:
+            return
+        for s in self.graph.subtasks:
+            if (s.notes or s.preferred) and not s.temporary:
+                self._notes[_note_key(s)] = (s.notes, s.preferred)
+
+    def apply(self, revisions: list[Revision]) -> list[str]:
+        """Apply revisions to the current graph (all or none); GraphError when refused."""
+        if self.graph is None:
+            raise GraphError(["there is no graph yet"])
+        changes = self.graph.apply(revisions)
+        self._remember_notes()
+        return changes
+
+    # ----------------------------------------------------------- dialogue --
+    def on_message(self, text: str, situation: Situation) -> Reply:
+        """Handle one human chat message."""
+        text = text.strip()
+        if self.pending_suggestion is not None:
+            suggestion, self.pending_suggestion = self.pending_suggestion, None
+            if _YES.match(text):
+                return self._accept(suggestion)
+            if _NO.match(text):
+                return Reply("Okay, we keep the plan as it is.", "ack")
+        message = text
+        if self.pending_question is not None:
+            situation.history = [*situation.history, f"human: {self.pending_question}",
+                                 "robot: (asked to clarify)"]
+            message = f"{self.pending_question} ({text})"
+            self.pending_question = None
+        situation.message = message
+        situation.graph = self.graph
+        cls = self._call(RequestKind.CLASSIFY, situation)
+        assert isinstance(cls, Classification)
+        if cls.query_type == 0:
+            self.pending_question = message
+            return Reply(cls.question or "Could you say that another way?", "question",
+                         query_type=0, awaiting=True)
+        situation.query_type = cls.query_type
+        answer = self._call(RequestKind.REVISE, situation)
+        assert isinstance(answer, RevisionAnswer)
+        try:
+            changes = self.apply(list(answer.revisions))
+        except GraphError as exc:  # checked before, but the graph may have moved on
+            return Reply(f"Sorry, I can't change the plan that way: {exc.reasons[0]}", "reply",
+                         query_type=cls.query_type)
+        return Reply(answer.reply, "reply", query_type=cls.query_type, changes=changes,
+                     revisions=list(answer.revisions))
+
+    def suggest(self, situation: Situation) -> Reply | None:
+        """A proactive suggestion; the next human message accepts or drops it."""
+        situation.graph = self.graph
+        answer = self._call(RequestKind.SUGGEST, situation)
+        assert isinstance(answer, SuggestionAnswer)
+        text = " ".join(t for t in (answer.coordinator_suggestion,
+                                    answer.preference_suggestion) if t)
+        if not answer.revisions:
+            return Reply(text, "suggestion") if text else None
+        self.pending_suggestion = answer
+        return Reply(text + " Shall we do that?", "suggestion", awaiting=True,
+                     revisions=list(answer.revisions))
+
+    def _accept(self, suggestion: SuggestionAnswer) -> Reply:
+        try:
+            changes = self.apply(list(suggestion.revisions))
+        except GraphError as exc:
+            return Reply(f"Things changed, so that no longer works ({exc.reasons[0]}).", "reply")
+        return Reply("Great, I've updated our plan.", "reply", changes=changes,
+                     revisions=list(suggestion.revisions))
+
+    def dismiss(self) -> None:
+        """The human closed the conversation without answering."""
+        self.pending_question = None
+        self.pending_suggestion = None

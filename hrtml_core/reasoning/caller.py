@@ -1,0 +1,213 @@
+"""The one path every reasoning call takes, whatever the backend.
+
+Ask the backend; validate the answer with pydantic, then against the game;
+on failure ask again with the problem shown, within the kind's deadline; past
+it, or after the last attempt, the fallback backend (rules) answers and the
+fallback is recorded. Every call yields a `CallRecord` for the store.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from pydantic import BaseModel, ValidationError
+
+from hrtml_core.reasoning.backend import ReasoningBackend
+from hrtml_core.reasoning.checks import check_answer
+from hrtml_core.reasoning.context import build_context
+from hrtml_core.reasoning.requests import Completion, Context, Request, RequestKind, Situation
+
+DEFAULT_DEADLINES: dict[RequestKind, float] = {
+    RequestKind.GENERATE_GRAPH: 60.0,
+    RequestKind.CLASSIFY: 20.0,
+    RequestKind.REVISE: 40.0,
+    RequestKind.SUGGEST: 40.0,
+    RequestKind.ASSIGN: 15.0,
+    RequestKind.JUDGE: 15.0,
+}
+"""Seconds a call may take, retries included, before the fallback answers."""
+
+Renderer = Callable[[RequestKind, Context], list[dict[str, str]]]
+
+
+@dataclass
+class CallRecord:
+    """One reasoning call, as logged: who answered, how long it took, what happened."""
+
+    kind: str
+    backend: str
+    latency_ms: float
+    tokens_in: int = 0
+    tokens_out: int = 0
+    outcome: str = "ok"
+    """ok | invalid | error | timeout (the backend's last attempt), fallback when it was replaced."""
+    fallback: bool = False
+    attempts: int = 1
+    error: str = ""
+    request_json: str = ""
+    response_json: str = ""
+
+
+@dataclass
+class CallResult:
+    answer: BaseModel
+    record: CallRecord
+    errors: list[str] = field(default_factory=list)
+
+
+class Reasoner:
+    """Runs requests through a backend with validation, retries, a deadline and a fallback."""
+
+    def __init__(
+        self,
+        backend: ReasoningBackend,
+        fallback: ReasoningBackend | None = None,
+        render: Renderer | None = None,
+        deadlines: dict[RequestKind, float] | None = None,
+        max_attempts: int = 3,
+    ) -> None:
+        self.backend = backend
+        self.fallback = fallback
+        self.render = render
+        self.deadlines = {**DEFAULT_DEADLINES, **(deadlines or {})}
+        self.max_attempts = max_attempts
+        self._pool: concurrent.futures.ThreadPoolExecutor | None = None
+
+    @property
+    def inline(self) -> bool:
+        """Whether the backend answers in-process at once (rules): no thread, no timeout."""
+        return bool(getattr(self.backend, "inline", False))
+
+    def call(self, kind: RequestKind, situation: Situation) -> CallResult:
+        context = build_context(kind, situation)
+        messages = self.render(kind, context) if self.render else []
+        request = Request(kind=kind, context=context, situation=situation, messages=messages)
+        start = time.perf_counter()
+        deadline = start + self.deadlines[kind]
+        errors: list[str] = []
+        tokens_in = tokens_out = 0
+        outcome = "ok"
+        attempts = 0
+        while attempts < self.max_attempts:
+            attempts += 1
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0:
+                outcome = "timeout"
+                errors.append("deadline passed")
+                break
+            try:
+                completion = self._complete(request, remaining)
+            except concurrent.futures.TimeoutError:
+                outcome = "timeout"
+                errors.append(f"no answer within {self.deadlines[kind]:g} s")
+                break
+            except Exception as exc:  # a backend bug must not crash the game
+                outcome = "error"
+                errors.append(f"{type(exc).__name__}: {exc}")
+                continue
+            tokens_in += completion.tokens_in
+            tokens_out += completion.tokens_out
+            answer, problems = self._validate(request, completion)
+            if answer is not None and not problems:
+                return CallResult(answer, self._record(request, start, tokens_in, tokens_out,
+                                                       "ok", False, attempts, errors, answer))
+            outcome = "invalid"
+            errors.extend(problems)
+            request.messages = request.messages + _retry_messages(completion, problems)
+        return self._fall_back(request, start, tokens_in, tokens_out, outcome, attempts, errors)
+
+    # ---------------------------------------------------------------------
+    def _complete(self, request: Request, remaining: float) -> Completion:
+        if self.inline:
+            return self.backend.complete(request)
+        if self._pool is None:
+            self._pool = concurrent.futures.ThreadPoolExecutor(max_workers=2,
+                                                               thread_name_prefix="hrtml-llm")
+        future = self._pool.submit(self.backend.complete, request)
+        return future.result(timeout=remaining)
+
+    def _validate(self, request: Request, completion: Completion) -> tuple[BaseModel | None,
+                                                                           list[str]]:
+        model = request.response_model
+        answer = completion.answer
+        if answer is not None and not isinstance(answer, model):
+            try:
+                answer = model.model_validate(answer.model_dump())
+            except ValidationError as exc:
+                return None, _pydantic_problems(exc)
+        if answer is None:
+            if not completion.text:
+                return None, ["the answer was empty"]
+            try:
+                answer = model.model_validate_json(_strip_fences(completion.text))
+            except ValidationError as exc:
+                return None, _pydantic_problems(exc)
+        return answer, check_answer(request.kind, answer, request.situation)
+
+    def _fall_back(self, request, start, tokens_in, tokens_out, outcome, attempts, errors):
+        if self.fallback is None or self.fallback is self.backend:
+            raise RuntimeError(f"{request.kind.value}: no valid answer and no fallback: "
+                               + "; ".join(errors))
+        completion = self.fallback.complete(request)
+        answer, problems = self._validate(request, completion)
+        if answer is None:
+            raise RuntimeError(f"the fallback gave no valid {request.kind.value} answer: "
+                               + "; ".join(problems))
+        record = self._record(request, start, tokens_in, tokens_out, outcome, True, attempts,
+                              errors + problems, answer)
+        return CallResult(answer, record, errors)
+
+    def _record(self, request, start, tokens_in, tokens_out, outcome, fallback, attempts,
+                errors, answer) -> CallRecord:
+        return CallRecord(
+            kind=request.kind.value,
+            backend=getattr(self.backend, "name", type(self.backend).__name__),
+            latency_ms=(time.perf_counter() - start) * 1000,
+            tokens_in=tokens_in,
+            tokens_out=tokens_out,
+            outcome=outcome,
+            fallback=fallback,
+            attempts=attempts,
+            error="; ".join(errors)[:2000],
+            request_json=request.context.model_dump_json(exclude={"kitchen": {"picture"}}),
+            response_json=answer.model_dump_json(),
+        )
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
+
+
+def _pydantic_problems(exc: ValidationError) -> list[str]:
+    out = []
+    for err in exc.errors()[:5]:
+        loc = ".".join(str(p) for p in err["loc"]) or "answer"
+        out.append(f"{loc}: {err['msg']}")
+    return out
+
+
+def _strip_fences(text: str) -> str:
+    """Models often wrap JSON in ``` fences; take what is between them."""
+    s = text.strip()
+    if s.startswith("```"):
+        s = s.split("\n", 1)[1] if "\n" in s else s[3:]
+        if s.rstrip().endswith("```"):
+            s = s.rstrip()[:-3]
+    return s.strip()
+
+
+def _retry_messages(completion: Completion, problems: list[str]) -> list[dict[str, str]]:
+    said = completion.text if completion.text is not None else (
+        completion.answer.model_dump_json() if completion.answer is not None else "")
+    return [
+        {"role": "assistant", "content": said},
+        {"role": "user", "content": "That answer was refused: " + "; ".join(problems)
+         + ". Answer again with corrected JSON only."},
+    ]
+
+
+__all__ = ["CallRecord", "CallResult", "DEFAULT_DEADLINES", "Reasoner"]

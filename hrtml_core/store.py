@@ -1,0 +1,813 @@
+"""The SQLite store every trial writes into as it runs (see docs/store.md).
+
+One file in WAL mode holds trials, their ticks and everything that happened
+in each tick (kitchen events, messages, assignments, graph revisions, backend
+calls, feedback-mode switches) and survey answers. `Store.record_tick` writes
+one tick and all of its records in one transaction, so with the default
+`commit_every=1` a crash of the process loses at most the tick being written.
+
+Threads: a `Store` owns one `sqlite3` connection and must be used from the
+thread that created it (sqlite3 enforces this). Other threads or processes
+that want to read while a trial runs open their own `Store` (WAL lets readers
+and one writer work side by side).
+
+The schema is built by `MIGRATIONS`, applied in order and tracked with
+`PRAGMA user_version`: opening an older file upgrades it, a newer one is
+refused. Never edit a released migration; append a new one.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import sqlite3
+import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
+from datetime import UTC, datetime
+from enum import Enum
+from hashlib import sha256
+from pathlib import Path
+from types import TracebackType
+from typing import Any, ClassVar, Literal, Self
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from hrtml_core.errors import HrtmlError
+
+APPLICATION_ID = 0x48525431
+"""`PRAGMA application_id` of an hrtml store ("HRT1"), so a foreign SQLite file is recognised."""
+
+MIGRATIONS: tuple[str, ...] = (
+    # -- version 1: trials and what happens in their ticks ---------------------
+    f"""
+    PRAGMA application_id = {APPLICATION_ID};
+    CREATE TABLE trials (
+        id            INTEGER PRIMARY KEY,
+        created_at    TEXT    NOT NULL,
+        layout        TEXT    NOT NULL,
+        mode          TEXT    NOT NULL,
+        backend       TEXT    NOT NULL,
+        planner       TEXT    NOT NULL,
+        human         TEXT    NOT NULL,
+        seed          INTEGER NOT NULL,
+        participant   TEXT,
+        settings_json TEXT    NOT NULL,
+        settings_key  TEXT    NOT NULL,
+        status        TEXT    NOT NULL DEFAULT 'running'
+                      CHECK (status IN ('running', 'finished', 'crashed', 'aborted')),
+        ticks_planned INTEGER NOT NULL,
+        ticks_done    INTEGER NOT NULL DEFAULT 0,
+        score         INTEGER NOT NULL DEFAULT 0,
+        soups         INTEGER,
+        ended_at      TEXT,
+        writer        TEXT
+    );
+    CREATE INDEX trials_settings_key ON trials (settings_key);
+    CREATE INDEX trials_status ON trials (status);
+
+    CREATE TABLE ticks (
+        trial_id     INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+        tick         INTEGER NOT NULL,
+        robot_action TEXT    NOT NULL,
+        human_action TEXT    NOT NULL,
+        reward       INTEGER NOT NULL,
+        score        INTEGER NOT NULL,
+        PRIMARY KEY (trial_id, tick)
+    ) WITHOUT ROWID;
+
+    CREATE TABLE events (
+        id               INTEGER PRIMARY KEY,
+        trial_id         INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+        tick             INTEGER NOT NULL,
+        kind             TEXT    NOT NULL,
+        chef             INTEGER,
+        position         INTEGER,
+        item             TEXT,
+        ingredients_json TEXT    NOT NULL DEFAULT '[]',
+        points           INTEGER NOT NULL DEFAULT 0
+    );
+    CREATE INDEX events_trial ON events (trial_id, tick);
+
+    CREATE TABLE messages (
+        id       INTEGER PRIMARY KEY,
+        trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+        tick     INTEGER NOT NULL,
+        sender   TEXT    NOT NULL,
+        kind     TEXT    NOT NULL,
+        text     TEXT    NOT NULL
+    );
+    CREATE INDEX messages_trial ON messages (trial_id, tick);
+
+    CREATE TABLE assignments (
+        id           INTEGER PRIMARY KEY,
+        trial_id     INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+        tick         INTEGER NOT NULL,
+        chef         TEXT    NOT NULL,
+        subtask_id   INTEGER,
+        subtask_name TEXT,
+        instruction  TEXT
+    );
+    CREATE INDEX assignments_trial ON assignments (trial_id, tick);
+
+    CREATE TABLE graph_revisions (
+        id           INTEGER PRIMARY KEY,
+        trial_id     INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+        tick         INTEGER NOT NULL,
+        reason       TEXT    NOT NULL,
+        query_type   TEXT,
+        graph_json   TEXT    NOT NULL,
+        changes_json TEXT    NOT NULL DEFAULT '[]'
+    );
+    CREATE INDEX graph_revisions_trial ON graph_revisions (trial_id, tick);
+
+    CREATE TABLE backend_calls (
+        id            INTEGER PRIMARY KEY,
+        trial_id      INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+        tick          INTEGER NOT NULL,
+        kind          TEXT    NOT NULL,
+        backend       TEXT    NOT NULL,
+        latency_ms    REAL    NOT NULL,
+        tokens_in     INTEGER,
+        tokens_out    INTEGER,
+        outcome       TEXT    NOT NULL,
+        fallback      INTEGER NOT NULL DEFAULT 0 CHECK (fallback IN (0, 1)),
+        attempts      INTEGER NOT NULL DEFAULT 1,
+        error         TEXT,
+        request_json  TEXT    NOT NULL DEFAULT 'null',
+        response_json TEXT    NOT NULL DEFAULT 'null'
+    );
+    CREATE INDEX backend_calls_trial ON backend_calls (trial_id, tick);
+
+    CREATE TABLE mode_switches (
+        id          INTEGER PRIMARY KEY,
+        trial_id    INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+        tick        INTEGER NOT NULL,
+        from_mode   TEXT    NOT NULL,
+        to_mode     TEXT    NOT NULL,
+        reason_json TEXT    NOT NULL DEFAULT 'null'
+    );
+    CREATE INDEX mode_switches_trial ON mode_switches (trial_id, tick);
+    """,
+    # -- version 2: survey answers (a trial's, or a participant's overall) ------
+    """
+    CREATE TABLE survey_answers (
+        id          INTEGER PRIMARY KEY,
+        trial_id    INTEGER REFERENCES trials (id) ON DELETE CASCADE,
+        participant TEXT NOT NULL,
+        question_id TEXT NOT NULL,
+        answer,
+        created_at  TEXT NOT NULL
+    );
+    CREATE INDEX survey_answers_trial ON survey_answers (trial_id);
+    CREATE INDEX survey_answers_participant ON survey_answers (participant);
+    """,
+)
+"""Schema scripts; the database's `user_version` is how many of them it has had."""
+
+SCHEMA_VERSION = len(MIGRATIONS)
+
+TrialStatus = Literal["running", "finished", "crashed", "aborted"]
+Sender = Literal["robot", "human", "system"]
+Role = Literal["robot", "human"]
+Outcome = Literal["ok", "invalid", "error", "timeout", "fallback"]
+
+_PROCESS_TOKEN = uuid.uuid4().hex[:12]
+"""Tells this process from an earlier one that had the same pid (containers reuse pids)."""
+
+
+class StoreError(HrtmlError):
+    """A store file that cannot be used, or a write the store refuses (names the file)."""
+
+
+# -- values passed in and out ------------------------------------------------
+
+
+def _now() -> str:
+    return datetime.now(UTC).isoformat(timespec="milliseconds")
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, BaseModel):
+        return value.model_dump(mode="json")
+    if isinstance(value, Enum):
+        return value.value
+    if isinstance(value, set | frozenset):
+        return sorted(value)
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+
+
+def _dumps(value: Any) -> str:
+    return json.dumps(value, separators=(",", ":"), ensure_ascii=False, default=_json_default)
+
+
+class _Model(BaseModel):
+    """Typos in field names are errors; fields stored as JSON accept their column name too.
+
+    A field listed in `_json` (say `graph`) holds a Python value and is
+    stored in the column `graph_json`; `graph_json=` with JSON text is
+    accepted as well (empty text meaning None), which is also how rows read
+    back are decoded and lets a logged record with `*_json` strings in.
+    """
+
+    model_config = ConfigDict(extra="forbid")
+    _json: ClassVar[tuple[str, ...]] = ()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _decode_json_columns(cls, data: Any) -> Any:
+        if cls._json and isinstance(data, dict):
+            for name in cls._json:
+                column = name + "_json"
+                if column in data:
+                    data = dict(data)
+                    text = data.pop(column)
+                    if isinstance(text, str | bytes):  # empty text: no value (None)
+                        text = json.loads(text) if text.strip() else None
+                    data[name] = text
+        return data
+
+
+def settings_key(*, layout: str, mode: str, human: str, participant: str | None, seed: int,
+                 seconds: float, backend: str, planner: str) -> str:
+    """A stable hash of the settings that define a trial in an evaluation (hex, 32 chars)."""
+    defining = {"layout": layout, "mode": mode, "human": human, "participant": participant,
+                "seed": int(seed), "seconds": float(seconds), "backend": backend,
+                "planner": planner}
+    text = json.dumps(defining, sort_keys=True, separators=(",", ":"))
+    return sha256(text.encode()).hexdigest()[:32]
+
+
+class TrialInfo(_Model):
+    """What a trial is: the settings that define it, plus any others worth keeping."""
+
+    layout: str
+    mode: str
+    backend: str
+    planner: str
+    human: str
+    seed: int
+    seconds: float
+    ticks_planned: int = Field(ge=0)
+    participant: str | None = None
+    extra: dict[str, Any] = Field(default_factory=dict)
+    """Settings kept with the trial but not part of its identity (tick length, prompt set)."""
+
+    @property
+    def settings_key(self) -> str:
+        return settings_key(layout=self.layout, mode=self.mode, human=self.human,
+                            participant=self.participant, seed=self.seed,
+                            seconds=self.seconds, backend=self.backend, planner=self.planner)
+
+
+class TrialRow(_Model):
+    """A trial as stored; `settings` is the whole `TrialInfo` it was started with."""
+
+    _json = ("settings",)
+    id: int
+    created_at: datetime
+    layout: str
+    mode: str
+    backend: str
+    planner: str
+    human: str
+    seed: int
+    participant: str | None
+    settings: dict[str, Any]
+    settings_key: str
+    status: TrialStatus
+    ticks_planned: int
+    ticks_done: int
+    score: int
+    soups: int | None
+    ended_at: datetime | None
+    writer: str | None
+
+    @property
+    def info(self) -> TrialInfo:
+        return TrialInfo.model_validate(self.settings)
+
+
+class EventRow(_Model):
+    """A kitchen event; `chef` is the chef's index (None for the kitchen's own events)."""
+
+    _json = ("ingredients",)
+    kind: str
+    chef: int | None = None
+    position: int | None = None
+    item: str | None = None
+    ingredients: list[str] = Field(default_factory=list)
+    points: int = 0
+
+    @classmethod
+    def from_event(cls, event: Any) -> EventRow:
+        """From the kitchen's `Event` NamedTuple (its tick is the TickRecord's)."""
+        kind = event.kind
+        return cls(kind=kind.value if isinstance(kind, Enum) else str(kind), chef=event.chef,
+                   position=event.position, item=event.item,
+                   ingredients=list(event.ingredients), points=event.points)
+
+
+class MessageRow(_Model):
+    """A line of dialogue; `kind` e.g. chat, reply, question, instruction, suggestion, answer."""
+
+    sender: Sender
+    kind: str
+    text: str
+
+
+class AssignmentRow(_Model):
+    """The Manager gave a chef a subtask (subtask None: nothing to do)."""
+
+    chef: Role
+    subtask_id: int | None = None
+    subtask_name: str | None = None
+    instruction: str | None = None
+
+
+class RevisionRow(_Model):
+    """The subtask graph after a revision, why it was revised and what changed."""
+
+    _json = ("graph", "changes")
+    reason: str
+    query_type: str | None = None
+    graph: Any
+    changes: Any = Field(default_factory=list)
+
+
+class CallRow(_Model):
+    """One backend call: its cost, how it ended, and what was asked and answered."""
+
+    _json = ("request", "response")
+    kind: str
+    backend: str
+    latency_ms: float
+    tokens_in: int | None = None
+    tokens_out: int | None = None
+    outcome: Outcome
+    fallback: bool = False
+    attempts: int = 1
+    error: str | None = None
+    request: Any = None
+    response: Any = None
+
+
+class ModeSwitchRow(_Model):
+    """The feedback mode changed (adaptive mode), with the evidence for it."""
+
+    _json = ("reason",)
+    from_mode: str
+    to_mode: str
+    reason: Any = None
+
+
+class TickRecord(_Model):
+    """Everything one tick writes; `Store.record_tick` stores it in one transaction."""
+
+    tick: int = Field(ge=0)
+    robot_action: str
+    human_action: str
+    reward: int = 0
+    score: int = 0
+    events: list[EventRow] = Field(default_factory=list)
+    messages: list[MessageRow] = Field(default_factory=list)
+    assignments: list[AssignmentRow] = Field(default_factory=list)
+    revisions: list[RevisionRow] = Field(default_factory=list)
+    calls: list[CallRow] = Field(default_factory=list)
+    mode_switches: list[ModeSwitchRow] = Field(default_factory=list)
+
+
+class TickRow(_Model):
+    trial_id: int
+    tick: int
+    robot_action: str
+    human_action: str
+    reward: int
+    score: int
+
+
+class _At(_Model):
+    """Where a record read back belongs."""
+
+    id: int
+    trial_id: int
+    tick: int
+
+
+class StoredEvent(EventRow, _At):
+    pass
+
+
+class StoredMessage(MessageRow, _At):
+    pass
+
+
+class StoredAssignment(AssignmentRow, _At):
+    pass
+
+
+class StoredRevision(RevisionRow, _At):
+    pass
+
+
+class StoredCall(CallRow, _At):
+    pass
+
+
+class StoredModeSwitch(ModeSwitchRow, _At):
+    pass
+
+
+class SurveyAnswer(_Model):
+    id: int
+    trial_id: int | None
+    participant: str
+    question_id: str
+    answer: int | float | str | None
+    created_at: datetime
+
+
+# -- SQL -----------------------------------------------------------------------
+
+_INSERT_TICK = ("INSERT INTO ticks (trial_id, tick, robot_action, human_action, reward, score) "
+                "VALUES (?, ?, ?, ?, ?, ?)")
+_UPDATE_TRIAL = ("UPDATE trials SET ticks_done = ticks_done + 1, score = ? "
+                 "WHERE id = ? AND status = 'running'")
+_INSERT_EVENTS = ("INSERT INTO events (trial_id, tick, kind, chef, position, item, "
+                  "ingredients_json, points) VALUES (?, ?, ?, ?, ?, ?, ?, ?)")
+_INSERT_MESSAGES = ("INSERT INTO messages (trial_id, tick, sender, kind, text) "
+                    "VALUES (?, ?, ?, ?, ?)")
+_INSERT_ASSIGNMENTS = ("INSERT INTO assignments (trial_id, tick, chef, subtask_id, subtask_name, "
+                       "instruction) VALUES (?, ?, ?, ?, ?, ?)")
+_INSERT_REVISIONS = ("INSERT INTO graph_revisions (trial_id, tick, reason, query_type, graph_json, "
+                     "changes_json) VALUES (?, ?, ?, ?, ?, ?)")
+_INSERT_CALLS = ("INSERT INTO backend_calls (trial_id, tick, kind, backend, latency_ms, tokens_in, "
+                 "tokens_out, outcome, fallback, attempts, error, request_json, response_json) "
+                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+_INSERT_SWITCHES = ("INSERT INTO mode_switches (trial_id, tick, from_mode, to_mode, reason_json) "
+                    "VALUES (?, ?, ?, ?, ?)")
+
+_TRIAL_FILTERS = frozenset({"layout", "mode", "backend", "planner", "human", "seed",
+                            "participant", "status", "settings_key"})
+
+
+def _statements(script: str) -> Iterator[str]:
+    """Split a migration script into statements (sqlite3 runs one per execute)."""
+    buffer = ""
+    for piece in script.split(";"):
+        buffer += piece + ";"
+        if sqlite3.complete_statement(buffer):
+            if buffer.strip(" \n\t;"):
+                yield buffer
+            buffer = ""
+    if buffer.strip(" \n\t;"):
+        yield buffer
+
+
+def _writer_alive(writer: str | None) -> bool:
+    """Whether the process that started a trial may still be writing to it."""
+    if not writer:
+        return False
+    try:
+        host, pid_text, token = writer.rsplit(":", 2)
+        pid = int(pid_text)
+    except ValueError:
+        return False
+    if host != socket.gethostname():
+        return False  # WAL needs shared memory: a writer on another host cannot use this file
+    if pid == os.getpid():
+        return token == _PROCESS_TOKEN
+    if os.name == "nt":
+        return True  # no cheap liveness probe (os.kill would terminate it): keep it
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+# -- the store -------------------------------------------------------------------
+
+
+class Store:
+    """One SQLite file of trials; open it, write trials as they run, read them back.
+
+    `commit_every` is how many ticks `record_tick` groups into one commit. The
+    default, 1, is the crash guarantee: a killed process loses at most the
+    tick being written. Evaluation may raise it (say 50) for speed and lose
+    up to that many ticks on a crash; every other write, `flush()` and
+    `close()` commit what is pending.
+
+    Use a Store from the thread that opened it (one connection, checked by
+    sqlite3): the game loop owns it, and code running beside the loop hands
+    its records to the loop for the next `TickRecord`. Missing parent
+    directories are created.
+    """
+
+    def __init__(self, path: str | Path, *, commit_every: int = 1,
+                 timeout: float = 10.0) -> None:
+        if commit_every < 1:
+            raise StoreError(f"commit_every must be at least 1, not {commit_every}")
+        self.path = str(path)
+        self.commit_every = commit_every
+        self._pending = 0
+        self._writer = f"{socket.gethostname()}:{os.getpid()}:{_PROCESS_TOKEN}"
+        if self.path != ":memory:":
+            try:
+                Path(self.path).parent.mkdir(parents=True, exist_ok=True)
+            except OSError as error:
+                raise StoreError(f"cannot open store {self.path}: {error}") from None
+        try:
+            # isolation_level=None: transactions are ours (BEGIN/COMMIT below), never implicit.
+            self._conn = sqlite3.connect(self.path, isolation_level=None, timeout=timeout)
+        except sqlite3.Error as error:
+            raise StoreError(f"cannot open store {self.path}: {error}") from None
+        try:
+            self.journal_mode: str = self._conn.execute(
+                "PRAGMA journal_mode = WAL").fetchone()[0]
+            self._conn.execute("PRAGMA synchronous = NORMAL")
+            self._conn.execute("PRAGMA foreign_keys = ON")
+            self._migrate()
+        except sqlite3.DatabaseError as error:
+            self._conn.close()
+            if "not a database" in str(error):
+                raise StoreError(f"{self.path} is not an SQLite database "
+                                 "(nor an hrtml store)") from None
+            raise StoreError(f"cannot open store {self.path}: {error}") from None
+        except BaseException:
+            self._conn.close()
+            raise
+
+    # -- opening and schema
+
+    def _migrate(self) -> None:
+        conn = self._conn
+        version = self._version()
+        app = conn.execute("PRAGMA application_id").fetchone()[0]
+        if app not in (0, APPLICATION_ID):
+            raise StoreError(f"{self.path} is an SQLite database of another application "
+                             f"(application_id {app:#x}), not an hrtml store")
+        if version > SCHEMA_VERSION:
+            raise StoreError(f"{self.path} has store schema version {version}, newer than "
+                             f"this hrtml knows (up to {SCHEMA_VERSION}); upgrade hrtml to "
+                             "open it")
+        if version == 0 and conn.execute(
+                "SELECT count(*) FROM sqlite_master WHERE name NOT LIKE 'sqlite_%'"
+        ).fetchone()[0]:
+            raise StoreError(f"{self.path} is an SQLite database but not an hrtml store "
+                             "(it has tables but no store schema version)")
+        for number in range(version, SCHEMA_VERSION):
+            conn.execute("BEGIN IMMEDIATE")  # another process may be migrating: wait, recheck
+            try:
+                if self._version() <= number:
+                    for statement in _statements(MIGRATIONS[number]):
+                        conn.execute(statement)
+                    conn.execute(f"PRAGMA user_version = {number + 1}")
+                conn.execute("COMMIT")
+            except BaseException:
+                conn.execute("ROLLBACK")
+                raise
+        self.schema_version = self._version()
+
+    def _version(self) -> int:
+        return int(self._conn.execute("PRAGMA user_version").fetchone()[0])
+
+    def close(self) -> None:
+        """Commit what is pending and close; closing twice is harmless."""
+        conn = getattr(self, "_conn", None)
+        if conn is None:
+            return
+        try:
+            self.flush()
+            try:
+                conn.execute("PRAGMA optimize")  # refreshes query statistics; optional
+            except sqlite3.OperationalError:
+                pass
+        finally:
+            conn.close()
+            self._conn = None  # type: ignore[assignment]
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None,
+                 traceback: TracebackType | None) -> None:
+        self.close()  # ticks written so far are whole (each is atomic): keep them
+
+    def __repr__(self) -> str:
+        return f"Store({self.path!r}, commit_every={self.commit_every})"
+
+    # -- writing
+
+    def flush(self) -> None:
+        """Commit the ticks that `commit_every` has held back."""
+        if self._conn.in_transaction:
+            self._conn.execute("COMMIT")
+        self._pending = 0
+
+    @contextmanager
+    def _transaction(self) -> Iterator[sqlite3.Connection]:
+        self.flush()
+        self._conn.execute("BEGIN IMMEDIATE")
+        try:
+            yield self._conn
+        except BaseException:
+            self._conn.execute("ROLLBACK")
+            raise
+        self._conn.execute("COMMIT")
+
+    def start_trial(self, info: TrialInfo) -> int:
+        """Record a new running trial and return its id."""
+        with self._transaction() as conn:
+            cursor = conn.execute(
+                "INSERT INTO trials (created_at, layout, mode, backend, planner, human, seed, "
+                "participant, settings_json, settings_key, ticks_planned, writer) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                (_now(), info.layout, info.mode, info.backend, info.planner, info.human,
+                 info.seed, info.participant, _dumps(info.model_dump(mode="json")),
+                 info.settings_key, info.ticks_planned, self._writer))
+        return int(cursor.lastrowid)  # type: ignore[arg-type]
+
+    def record_tick(self, trial_id: int, record: TickRecord) -> None:
+        """Write one tick and all its records atomically; commit per `commit_every`.
+
+        A tick that fails (a duplicate tick number, a trial not running) is
+        undone entirely and raises StoreError; earlier pending ticks stay.
+        """
+        t = record.tick
+        try:
+            rows = (
+                (_INSERT_EVENTS, [(trial_id, t, e.kind, e.chef, e.position, e.item,
+                                   _dumps(e.ingredients) if e.ingredients else "[]", e.points)
+                                  for e in record.events]),
+                (_INSERT_MESSAGES, [(trial_id, t, m.sender, m.kind, m.text)
+                                    for m in record.messages]),
+                (_INSERT_ASSIGNMENTS, [(trial_id, t, a.chef, a.subtask_id, a.subtask_name,
+                                        a.instruction) for a in record.assignments]),
+                (_INSERT_REVISIONS, [(trial_id, t, r.reason, r.query_type, _dumps(r.graph),
+                                      _dumps(r.changes)) for r in record.revisions]),
+                (_INSERT_CALLS, [(trial_id, t, c.kind, c.backend, c.latency_ms, c.tokens_in,
+                                  c.tokens_out, c.outcome, int(c.fallback), c.attempts, c.error,
+                                  _dumps(c.request), _dumps(c.response))
+                                 for c in record.calls]),
+                (_INSERT_SWITCHES, [(trial_id, t, s.from_mode, s.to_mode, _dumps(s.reason))
+                                    for s in record.mode_switches]),
+            )
+        except TypeError as error:  # before touching the database
+            raise StoreError(f"tick {t} of trial {trial_id}: {error}") from None
+        conn = self._conn
+        alone = self._pending == 0  # the transaction will hold this tick only
+        conn.execute("BEGIN" if alone else "SAVEPOINT tick")
+        try:
+            if conn.execute(_UPDATE_TRIAL, (record.score, trial_id)).rowcount != 1:
+                raise StoreError(self._not_running(trial_id, f"cannot record tick {t}"))
+            conn.execute(_INSERT_TICK, (trial_id, t, record.robot_action, record.human_action,
+                                        record.reward, record.score))
+            for sql, params in rows:
+                if params:
+                    conn.executemany(sql, params)
+        except BaseException as error:
+            if alone:
+                conn.execute("ROLLBACK")
+            else:
+                conn.execute("ROLLBACK TO tick")
+                conn.execute("RELEASE tick")
+            if isinstance(error, sqlite3.IntegrityError):
+                raise StoreError(f"cannot record tick {t} of trial {trial_id} in "
+                                 f"{self.path}: {error}") from None
+            raise
+        if not alone:
+            conn.execute("RELEASE tick")
+        self._pending += 1
+        if self._pending >= self.commit_every:
+            conn.execute("COMMIT")
+            self._pending = 0
+
+    def finish_trial(self, trial_id: int, score: int, soups: int,
+                     status: Literal["finished", "aborted", "crashed"] = "finished") -> None:
+        """Close a running trial with its final score (commits pending ticks too)."""
+        if status not in ("finished", "aborted", "crashed"):
+            raise StoreError(f"a trial ends as finished, aborted or crashed, not {status!r}")
+        with self._transaction() as conn:
+            cursor = conn.execute(
+                "UPDATE trials SET status = ?, score = ?, soups = ?, ended_at = ? "
+                "WHERE id = ? AND status = 'running'", (status, score, soups, _now(), trial_id))
+            if cursor.rowcount != 1:
+                raise StoreError(self._not_running(trial_id, f"cannot mark it {status}"))
+
+    def mark_crashed_trials(self) -> list[int]:
+        """Mark 'crashed' the running trials whose writing process is gone; return their ids.
+
+        Call it where a crash left trials behind (before an evaluation resumes,
+        when the server starts), not while reading: trials of live processes,
+        this one included, are left alone.
+        """
+        with self._transaction() as conn:
+            running = conn.execute(
+                "SELECT id, writer FROM trials WHERE status = 'running'").fetchall()
+            dead = [trial_id for trial_id, writer in running if not _writer_alive(writer)]
+            conn.executemany("UPDATE trials SET status = 'crashed' WHERE id = ?",
+                             [(trial_id,) for trial_id in dead])
+        return dead
+
+    def add_survey_answer(self, participant: str, question_id: str,
+                          answer: float | str | None,
+                          trial_id: int | None = None) -> int:
+        """Store one answer (trial_id None: about the whole session, not one trial)."""
+        if answer is not None and not isinstance(answer, int | float | str):
+            raise StoreError(f"a survey answer is a number or text, not {type(answer).__name__}")
+        with self._transaction() as conn:
+            try:
+                cursor = conn.execute(
+                    "INSERT INTO survey_answers (trial_id, participant, question_id, answer, "
+                    "created_at) VALUES (?, ?, ?, ?, ?)",
+                    (trial_id, participant, question_id, answer, _now()))
+            except sqlite3.IntegrityError as error:
+                raise StoreError(f"cannot store the answer to {question_id!r}: "
+                                 f"{error} (is there a trial {trial_id}?)") from None
+        return int(cursor.lastrowid)  # type: ignore[arg-type]
+
+    def _not_running(self, trial_id: int, what: str) -> str:
+        row = self._conn.execute("SELECT status FROM trials WHERE id = ?",
+                                 (trial_id,)).fetchone()
+        if row is None:
+            return f"{what}: no trial {trial_id} in {self.path}"
+        return f"{what}: trial {trial_id} is {row[0]}, not running"
+
+    # -- reading
+
+    def _rows(self, sql: str, params: tuple[Any, ...] = ()) -> list[dict[str, Any]]:
+        cursor = self._conn.execute(sql, params)
+        names = [column[0] for column in cursor.description]
+        return [dict(zip(names, row, strict=True)) for row in cursor]
+
+    def find_finished(self, settings_key: str) -> int | None:
+        """The latest finished trial with these settings, so an evaluation can skip it."""
+        row = self._conn.execute(
+            "SELECT id FROM trials WHERE settings_key = ? AND status = 'finished' "
+            "ORDER BY id DESC LIMIT 1", (settings_key,)).fetchone()
+        return None if row is None else int(row[0])
+
+    def trials(self, **filters: Any) -> list[TrialRow]:
+        """Trials in id order, filtered by equality on layout, mode, status, seed, etc."""
+        unknown = set(filters) - _TRIAL_FILTERS
+        if unknown:
+            raise StoreError(f"unknown trial filter {', '.join(sorted(unknown))}; "
+                             f"known: {', '.join(sorted(_TRIAL_FILTERS))}")
+        where = " AND ".join(f"{name} IS ?" for name in filters) or "1"
+        return [TrialRow.model_validate(row) for row in self._rows(
+            f"SELECT * FROM trials WHERE {where} ORDER BY id", tuple(filters.values()))]
+
+    def trial(self, trial_id: int) -> TrialRow:
+        rows = self._rows("SELECT * FROM trials WHERE id = ?", (trial_id,))
+        if not rows:
+            raise StoreError(f"no trial {trial_id} in {self.path}")
+        return TrialRow.model_validate(rows[0])
+
+    def ticks(self, trial_id: int) -> list[TickRow]:
+        return [TickRow.model_validate(row) for row in self._rows(
+            "SELECT * FROM ticks WHERE trial_id = ? ORDER BY tick", (trial_id,))]
+
+    def _records(self, model: type[_At], table: str, trial_id: int | None) -> list[Any]:
+        if trial_id is None:
+            rows = self._rows(f"SELECT * FROM {table} ORDER BY trial_id, tick, id")
+        else:
+            rows = self._rows(f"SELECT * FROM {table} WHERE trial_id = ? ORDER BY tick, id",
+                              (trial_id,))
+        return [model.model_validate(row) for row in rows]
+
+    def events(self, trial_id: int) -> list[StoredEvent]:
+        return self._records(StoredEvent, "events", trial_id)
+
+    def messages(self, trial_id: int) -> list[StoredMessage]:
+        return self._records(StoredMessage, "messages", trial_id)
+
+    def assignments(self, trial_id: int) -> list[StoredAssignment]:
+        return self._records(StoredAssignment, "assignments", trial_id)
+
+    def revisions(self, trial_id: int) -> list[StoredRevision]:
+        return self._records(StoredRevision, "graph_revisions", trial_id)
+
+    def backend_calls(self, trial_id: int | None = None) -> list[StoredCall]:
+        """Calls of one trial, or of every trial (for latency and fallback reports)."""
+        return self._records(StoredCall, "backend_calls", trial_id)
+
+    def mode_switches(self, trial_id: int) -> list[StoredModeSwitch]:
+        return self._records(StoredModeSwitch, "mode_switches", trial_id)
+
+    def survey_answers(self, participant: str | None = None,
+                       trial_id: int | None = None) -> list[SurveyAnswer]:
+        """Answers in the order given, optionally of one participant and/or one trial."""
+        clauses, params = [], []
+        if participant is not None:
+            clauses.append("participant = ?")
+            params.append(participant)
+        if trial_id is not None:
+            clauses.append("trial_id = ?")
+            params.append(trial_id)
+        where = " AND ".join(clauses) or "1"
+        return [SurveyAnswer.model_validate(row) for row in self._rows(
+            f"SELECT * FROM survey_answers WHERE {where} ORDER BY id", tuple(params))]
