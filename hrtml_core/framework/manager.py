@@ -154,6 +154,9 @@ class Manager:
         """Update statuses from one tick's events; returns what changed."""
         changes: list[StatusChange] = []
         done_by_events: list[int] = []
+        judging = self.use_judge and situation is not None and any(
+            e.chef is not None for e in events)
+        before = (graph.copy(), dict(self.assigned)) if judging else None
         for event in events:
             if event.chef is None:
                 continue
@@ -190,8 +193,8 @@ class Manager:
                 for c in change:
                     c.note = f"overdue after {node.running_time} ticks"
                 changes += change
-        if self.use_judge and situation is not None and any(e.chef is not None for e in events):
-            self._judge(graph, events, situation, done_by_events)
+        if before is not None and situation is not None:
+            self._judge(before[0], before[1], events, situation, done_by_events)
         return changes
 
     def _match(self, graph: SubtaskGraph, role: str, event: Event) -> Subtask | None:
@@ -245,11 +248,12 @@ class Manager:
                 s.targets = [t for t in s.targets if t == pot or
                              graph.layout.positions[t].tile.value != "P"]
 
-    def _judge(self, graph: SubtaskGraph, events: list[Event], situation: Situation,
-               by_events: list[int]) -> None:
+    def _judge(self, graph: SubtaskGraph, assigned: dict[str, int | None], events: list[Event],
+               situation: Situation, by_events: list[int]) -> None:
+        """Ask the backend which subtasks the events finished, on the graph as it was before."""
         situation.graph = graph
         situation.events = events
-        situation.assigned = dict(self.assigned)
+        situation.assigned = assigned
         result = self.reasoner.call(RequestKind.JUDGE, situation)
         self.record(result.record)
         answer = result.answer

@@ -1,0 +1,174 @@
+"""The Manager's rules, one by one, with the rules backend behind it."""
+
+from __future__ import annotations
+
+import pytest
+
+from hrtml_core.framework.manager import Manager, overdue_limit
+from hrtml_core.graph import AddEmergency, SetNotes, Status, Subtask, SubtaskGraph, TaskType
+from hrtml_core.graph.recipes import standard_subtasks
+from hrtml_core.kitchen import Event, EventKind, Kitchen, load_layout
+from hrtml_core.planning.costs import cost_table
+from hrtml_core.reasoning.caller import Reasoner
+from hrtml_core.reasoning.requests import Situation
+from hrtml_plugins.llm_backends.rules.backend import RulesBackend
+
+
+class World:
+    def __init__(self, name: str = "easy") -> None:
+        self.layout = load_layout(name)
+        self.kitchen = Kitchen(self.layout)
+        self.state = self.kitchen.reset()
+        self.costs = cost_table(self.layout)
+        self.order = self.layout.orders[0]
+        self.graph = SubtaskGraph(standard_subtasks(self.layout, self.order), self.layout,
+                                  self.order, costs=self.costs)
+        self.calls = []
+        self.manager = Manager(Reasoner(RulesBackend()), robot=self.layout.robot,
+                               record=self.calls.append)
+
+    def situation(self) -> Situation:
+        return Situation(layout=self.layout, state=self.state, costs=self.costs,
+                         order=self.order, graph=self.graph, robot=self.layout.robot)
+
+    def hold(self, role: str, item) -> None:
+        idx = self.manager.index(role)
+        chefs = list(self.state.chefs)
+        chefs[idx] = chefs[idx]._replace(held=item)
+        self.state = self.state._replace(chefs=tuple(chefs))
+
+    def assign(self):
+        return self.manager.assign(self.graph, self.situation())
+
+    def event(self, role: str, kind: EventKind, position: int, item: str | None):
+        return Event(self.state.timestep, kind, self.manager.index(role), position, item)
+
+
+def test_never_the_same_subtask_to_both():
+    w = World()
+    a = w.assign()
+    assert a.robot is not None and a.human is not None and a.robot.id != a.human.id
+    assert w.graph.get(a.robot.id).assignee == "robot"
+    assert w.graph.get(a.human.id).assignee == "human"
+    assert a.instruction.startswith("Please get an onion")
+    assert w.calls and w.calls[0].kind == "assign" and not w.calls[0].fallback
+
+
+def test_emergency_first():
+    w = World()
+    cell = w.layout.free_cells[-1]
+    w.graph.apply(AddEmergency(subtask=Subtask(
+        id=w.graph.next_id(), name="Move away", task_type=TaskType.MOVING, destination=cell,
+        preferred="robot")))
+    a = w.assign()
+    assert a.robot.task_type == TaskType.MOVING and a.robot.status == Status.EMERGENCY
+    assert a.human is not None and a.human.task_type == TaskType.GETTING
+
+
+def test_robot_is_kept_busy_before_the_human():
+    w = World()
+    for s in w.graph.subtasks:  # leave a single ready subtask: start cooking
+        if s.task_type in (TaskType.GETTING, TaskType.PUTTING) and s.item in ("onion",):
+            w.graph.mark(s.id, Status.SUCCESS)
+    ready = w.graph.ready()
+    assert [s.name for s in ready] == ["Start cooking"]
+    a = w.assign()
+    assert a.robot is not None and a.robot.name == "Start cooking" and a.human is None
+
+
+def test_priority_then_cost():
+    w = World("hard")
+    a = w.assign()
+    ready_priorities = [s.priority for s in w.graph.subtasks if s.task_type == TaskType.GETTING
+                        and s.item in ("onion", "tomato")]
+    assert a.robot.priority == max(ready_priorities)
+    # Among equal priorities, the robot takes the cheaper one for it.
+    table = w.costs
+    robot_cell = w.state.chefs[w.layout.robot].cell
+    same = [s for s in w.graph.subtasks if s.priority == a.robot.priority
+            and s.task_type == TaskType.GETTING]
+    costs = [min(table.cell_cost(robot_cell, t) for t in s.targets) for s in same]
+    assert min(table.cell_cost(robot_cell, t) for t in a.robot.targets) == min(costs)
+
+
+def test_type_constraints_from_what_a_chef_holds():
+    w = World()
+    w.hold("robot", "onion")
+    w.graph.mark(0, Status.SUCCESS)  # a get-onion is done, so its put is ready
+    a = w.assign()
+    assert a.robot.task_type == TaskType.PUTTING and a.robot.item == "onion"
+    w2 = World()
+    w2.hold("robot", "dish")
+    assert w2.assign().robot is None  # nothing to do with a dish yet
+
+
+def test_human_preferences_are_honoured():
+    w = World()
+    onion_gets = [s.id for s in w.graph.subtasks if s.name == "Get onion"]
+    w.graph.apply(SetNotes(ids=onion_gets, notes="human prefers onions", preferred="human"))
+    a = w.assign()
+    assert a.human is not None and a.human.id in onion_gets
+    assert a.robot is None or a.robot.id not in onion_gets
+
+
+def test_status_from_events_and_readiness():
+    w = World()
+    a = w.assign()
+    onion = w.layout.positions_of("O")[0].id
+    changes = w.manager.observe(w.graph, [w.event("robot", EventKind.PICKED, onion, "onion")],
+                                w.state)
+    assert w.graph.get(a.robot.id).status == Status.SUCCESS
+    put = [s for s in w.graph.subtasks if a.robot.id in s.parents][0]
+    assert put.status == Status.READY_TO_EXECUTE
+    assert any(c.subtask == put.id and c.new == "READY_TO_EXECUTE" for c in changes)
+    assert w.manager.assigned["robot"] is None
+
+
+def test_human_doing_another_subtask_is_noticed():
+    w = World()
+    w.manager.assign(w.graph, w.situation())
+    suggested = w.manager.assigned["human"]
+    robot_task = w.manager.assigned["robot"]
+    other = [s for s in w.graph.ready() if s.id not in (suggested, robot_task)][0]
+    # The human picks a dish?  No: it picks an onion, finishing another ready get-onion.
+    onion = other.targets[0]
+    changes = w.manager.observe(w.graph, [w.event("human", EventKind.PICKED, onion, "onion")],
+                                w.state)
+    done = [c for c in changes if c.new == "SUCCESS"]
+    assert done and done[0].subtask in (other.id, suggested)
+    if done[0].subtask == other.id:
+        assert w.graph.get(suggested).status == Status.READY_TO_EXECUTE
+        assert w.graph.get(suggested).assignee is None
+
+
+def test_overdue_subtask_is_failed_and_reassigned():
+    w = World()
+    w.assign()
+    sid = w.manager.assigned["robot"]
+    planned = w.manager.planned["robot"]
+    for _ in range(overdue_limit(planned) + 1):
+        changes = w.manager.observe(w.graph, [], w.state)
+    assert any(c.subtask == sid and c.new == "FAILURE" and "overdue" in c.note for c in changes)
+    assert w.manager.assigned["robot"] is None
+    assert w.graph.get(sid).status == Status.READY_TO_EXECUTE
+    assert w.assign().robot is not None
+
+
+def test_subtask_impossible_with_held_item_is_released():
+    w = World()
+    w.assign()
+    sid = w.manager.assigned["robot"]
+    w.hold("robot", "dish")
+    changes = w.manager.observe(w.graph, [], w.state)
+    assert any(c.subtask == sid and "no longer possible" in c.note for c in changes)
+
+
+@pytest.mark.parametrize("name", ["easy", "medium", "hard", "cramped_room"])
+def test_judge_agrees_with_events(name):
+    w = World(name)
+    w.manager.use_judge = True
+    w.assign()
+    onion = w.layout.positions_of("O")[0].id
+    ev = w.event("robot", EventKind.PICKED, onion, "onion")
+    w.manager.observe(w.graph, [ev], w.state, w.situation())
+    assert w.manager.disagreements == []
