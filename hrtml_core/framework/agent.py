@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 from hrtml_core.framework.robot import Goal, RobotExecutor, usable
+from hrtml_core.kitchen.actions import DIRECTIONS, step_cell
+from hrtml_core.kitchen.fluency import critical_cells
+from hrtml_core.planning.costs import cost_table
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.subtask import OPEN_STATUSES, Subtask, TaskType
 from hrtml_core.kitchen.layout import Layout
@@ -14,11 +17,14 @@ from hrtml_core.reasoning.checks import feasible
 class RobotAgent:
     """Executes the robot's subtask; puts a stray item down when it has nothing to do."""
 
-    def __init__(self, layout: Layout, planner: Planner, chef: int) -> None:
+    def __init__(self, layout: Layout, planner: Planner, chef: int, seed: int = 0) -> None:
         self.layout = layout
         self.chef = chef
-        self.executor = RobotExecutor(layout, planner, chef)
+        self.executor = RobotExecutor(layout, planner, chef, seed=seed)
         self._subtask: int | None = None
+        self.costs = cost_table(layout)
+        self.blocking = blocking_cells(layout)
+        self.parking = parking_cells(layout)
 
     def goal_for(self, subtask: Subtask, state: KitchenState) -> Goal:
         if subtask.task_type == TaskType.MOVING:
@@ -42,6 +48,20 @@ class RobotAgent:
                          if p.tile.value == "X" and p.cell not in state.objects)
         return Goal(targets=counters, label="put down a stray item") if counters else None
 
+    def _park_goal(self, state: KitchenState) -> Goal | None:
+        """Idle on a cell others need (a corridor, a station's only doorstep): move off it."""
+        me = state.chefs[self.chef].cell
+        if me not in self.blocking:
+            return None
+        other = state.chefs[1 - self.chef].cell
+        free = frozenset(self.layout.free_cells)
+        for cells in (*self.parking, free - self.blocking, free):
+            options = [(d, -(self.costs.distance(other, c) or 0), c) for c in cells
+                       if c not in (other, me) and (d := self.costs.distance(me, c)) is not None]
+            if options:
+                return Goal(destination=min(options)[2], label="park out of the way")
+        return None
+
     def act(self, state: KitchenState, graph: SubtaskGraph | None,
             subtask_id: int | None) -> str:
         """One action for this tick."""
@@ -49,9 +69,31 @@ class RobotAgent:
         if subtask_id is not None and graph is not None and subtask_id in graph:
             goal = self.goal_for(graph.get(subtask_id), state)
         elif subtask_id is None:
-            goal = self._stray_goal(state, graph)
+            goal = self._stray_goal(state, graph) or self._park_goal(state)
         retry = self.executor.status in ("interacting", "arrived") and subtask_id == self._subtask
         if goal != self.executor.goal or retry:
             self.executor.set_goal(goal)
         self._subtask = subtask_id
         return self.executor.act(state)
+
+
+def blocking_cells(layout: Layout) -> frozenset:
+    """Cells where an idle chef is in the way: critical ones, and a station's only doorstep."""
+    free = set(layout.free_cells)
+    doorsteps = set()
+    for p in layout.positions:
+        if p.tile.value == "X":
+            continue
+        access = [step_cell(p.cell, d) for d in DIRECTIONS if step_cell(p.cell, d) in free]
+        if len(access) == 1:
+            doorsteps.add(access[0])
+    return frozenset(doorsteps | set(critical_cells(layout)))
+
+
+def parking_cells(layout: Layout) -> tuple[frozenset, frozenset]:
+    """Where to wait: (best: not blocking and next to no station, good: not blocking)."""
+    blocking = blocking_cells(layout)
+    stations = [p.cell for p in layout.positions if p.tile.value != "X"]
+    touching = {step_cell(s, d) for s in stations for d in DIRECTIONS}
+    good = frozenset(c for c in layout.free_cells if c not in blocking)
+    return frozenset(c for c in good if c not in touching), good

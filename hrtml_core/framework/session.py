@@ -118,7 +118,7 @@ class Session:
         self._tick = _Tick()
         self.coordinator = Coordinator(self.reasoner, record=self._tick_call)
         self.manager = Manager(self.reasoner, robot=self.robot, record=self._tick_call)
-        self.agent = RobotAgent(self.layout, planner, self.robot)
+        self.agent = RobotAgent(self.layout, planner, self.robot, seed=config.seed)
         self.seconds = config.seconds or self.layout.trial.seconds
         self.ticks_total = round(self.seconds / self.layout.trial.tick_seconds)
         self.state: KitchenState = self.kitchen.reset()
