@@ -30,10 +30,12 @@ class Follower(ScriptedHuman):
 
     def act(self, view: HumanView) -> str:
         sid = view.suggested.id if view.suggested is not None else None
+        robot = [s for s in view.graph.subtasks if s.assignee == "robot"] if view.graph else []
+        others = tuple(robot[0].targets) if robot else ()
         if view.graph is not None and sid is not None and sid in view.graph and \
                 view.graph.get(sid).assignee == "human":
-            return self.agent.act(view.state, view.graph, sid)
-        return self.agent.act(view.state, view.graph, None)
+            return self.agent.act(view.state, view.graph, sid, others)
+        return self.agent.act(view.state, view.graph, None, others)
 
 
 def run(layout="easy", mode="passive", human=None, store=None, **kw):

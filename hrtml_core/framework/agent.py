@@ -14,6 +14,10 @@ from hrtml_core.planning.protocol import Planner
 from hrtml_core.reasoning.checks import feasible
 
 
+STRAY_WAIT = 6
+"""Ticks a chef holds an item for later while empty-handed work waits, before putting it down."""
+
+
 class RobotAgent:
     """Executes the robot's subtask; puts a stray item down when it has nothing to do."""
 
@@ -22,6 +26,7 @@ class RobotAgent:
         self.chef = chef
         self.executor = RobotExecutor(layout, planner, chef, seed=seed)
         self._subtask: int | None = None
+        self._holding_idle = 0
         self.costs = cost_table(layout)
         self.blocking = blocking_cells(layout)
         self.parking = parking_cells(layout)
@@ -35,41 +40,82 @@ class RobotAgent:
         return Goal(targets=good or tuple(subtask.targets), label=subtask.name)
 
     def _stray_goal(self, state: KitchenState, graph: SubtaskGraph | None) -> Goal | None:
-        """Holding something no open subtask wants: put it on an empty counter."""
+        """Holding something nothing wants now: put it on an empty counter.
+
+        An item some waiting subtask will want is kept, unless the chef has stood
+        holding it for `STRAY_WAIT` ticks while work that needs empty hands is open.
+        """
         held = state.chefs[self.chef].held
         if held is None:
+            self._holding_idle = 0
             return None
-        if graph is not None and any(
-            feasible(s, held, self.layout) for s in graph.subtasks
-            if s.status in OPEN_STATUSES or s.status.value == "NOT_READY"
-        ):
-            return None
+        self._holding_idle += 1
+        if graph is not None:
+            wanted_now = any(feasible(s, held, self.layout) for s in graph.subtasks
+                             if s.status in OPEN_STATUSES)
+            wanted_later = any(feasible(s, held, self.layout) for s in graph.subtasks
+                               if s.status.value == "NOT_READY")
+            hands_needed = any(s.status in OPEN_STATUSES and s.assignee is None
+                               and feasible(s, None, self.layout) for s in graph.subtasks)
+            if wanted_now or (wanted_later and not (
+                    hands_needed and self._holding_idle > STRAY_WAIT)):
+                return None
         counters = tuple(p.id for p in self.layout.positions
-                         if p.tile.value == "X" and p.cell not in state.objects)
+                         if p.tile.value == "X" and p.cell not in state.objects
+                         and self.costs.cell_cost(state.chefs[self.chef].cell, p.id) is not None)
         return Goal(targets=counters, label="put down a stray item") if counters else None
 
-    def _park_goal(self, state: KitchenState) -> Goal | None:
-        """Idle on a cell others need (a corridor, a station's only doorstep): move off it."""
-        me = state.chefs[self.chef].cell
-        if me not in self.blocking:
-            return None
+    def _on_way(self, state: KitchenState, other_targets: tuple[int, ...]) -> set:
+        """Cells on the other chef's shortest ways to its targets, and their doorsteps."""
         other = state.chefs[1 - self.chef].cell
+        free = set(self.layout.free_cells)
+        cells: set = set()
+        for t in other_targets:
+            target = self.layout.position(t).cell
+            for d in DIRECTIONS:
+                door = step_cell(target, d)
+                total = self.costs.distance(other, door) if door in free else None
+                if total is None:
+                    continue
+                cells.add(door)
+                for c in free:
+                    a, b = self.costs.distance(other, c), self.costs.distance(c, door)
+                    if a is not None and b is not None and a + b == total:
+                        cells.add(c)
+        return cells
+
+    def _park_goal(self, state: KitchenState, other_targets: tuple[int, ...]) -> Goal | None:
+        """Idle where the other chef needs to pass (a corridor, a doorstep): move off it.
+
+        With the other chef's targets known, its way there is avoided too; when no
+        cell is out of the way, the chef stays put rather than shuffle about.
+        """
+        me = state.chefs[self.chef].cell
+        other = state.chefs[1 - self.chef].cell
+        way = self._on_way(state, other_targets)
+        if me not in self.blocking and me not in way:
+            return None
+        current = self.executor.goal
+        if current is not None and current.label == "park out of the way" and \
+                current.destination not in way and current.destination != other:
+            return current
         free = frozenset(self.layout.free_cells)
         for cells in (*self.parking, free - self.blocking, free):
             options = [(d, -(self.costs.distance(other, c) or 0), c) for c in cells
-                       if c not in (other, me) and (d := self.costs.distance(me, c)) is not None]
+                       if c not in (other, me) and c not in way
+                       and (d := self.costs.distance(me, c)) is not None]
             if options:
                 return Goal(destination=min(options)[2], label="park out of the way")
         return None
 
     def act(self, state: KitchenState, graph: SubtaskGraph | None,
-            subtask_id: int | None) -> str:
-        """One action for this tick."""
+            subtask_id: int | None, other_targets: tuple[int, ...] = ()) -> str:
+        """One action for this tick; `other_targets`: where the other chef is heading."""
         goal = None
         if subtask_id is not None and graph is not None and subtask_id in graph:
             goal = self.goal_for(graph.get(subtask_id), state)
         elif subtask_id is None:
-            goal = self._stray_goal(state, graph) or self._park_goal(state)
+            goal = self._stray_goal(state, graph) or self._park_goal(state, other_targets)
         retry = self.executor.status in ("interacting", "arrived") and subtask_id == self._subtask
         if goal != self.executor.goal or retry:
             self.executor.set_goal(goal)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 from hrtml_core.graph.graph import GraphError, SubtaskGraph
 from hrtml_core.graph.revisions import Revision
-from hrtml_core.graph.subtask import Status, Subtask
+from hrtml_core.graph.subtask import Status, Subtask, TaskType
 from hrtml_core.reasoning.caller import CallRecord, Reasoner
 from hrtml_core.reasoning.requests import (
     Classification,
@@ -53,9 +53,12 @@ def _note_key(s: Subtask) -> tuple[str, str | None, str]:
 class Coordinator:
     """Owns the current subtask graph and the dialogue about it."""
 
-    def __init__(self, reasoner: Reasoner, record: Callable[[CallRecord], None] | None = None):
+    def __init__(self, reasoner: Reasoner, record: Callable[[CallRecord], None] | None = None,
+                 on_suggestion: Callable[[bool], None] | None = None):
         self.reasoner = reasoner
         self.record = record or (lambda r: None)
+        self.on_suggestion = on_suggestion or (lambda accepted: None)
+        """Told whether each suggestion was accepted (adaptive modes rate the LLM by it)."""
         self.graph: SubtaskGraph | None = None
         self.soups = 0
         self.pending_question: str | None = None
@@ -84,6 +87,68 @@ class Coordinator:
         self.soups += 1
         return self.graph
 
+    def lookahead(self, situation: Situation, order) -> bool:
+        """Plan the next soup while this one cooks, so idle hands can fetch its ingredients.
+
+        The next soup uses another pot when there is one; otherwise its ingredients
+        wait for this soup to leave the pot. It is served after this one.
+        """
+        graph = self.graph
+        if graph is None or order is None or graph.soup_nodes(graph.soup + 1):
+            return False
+        current = graph.soup_nodes(graph.soup)
+        cook = next((s for s in current if s.task_type == TaskType.OPERATING), None)
+        if cook is None or cook.status != Status.SUCCESS:
+            return False
+        plate = next((s for s in current if s.task_type == TaskType.GETTING
+                      and s.item == "soup"), None)
+        serve = next((s for s in current if s.task_type == TaskType.PUTTING
+                      and s.item == "soup"), None)
+        if plate is None or serve is None:
+            return False
+        ahead = Situation(layout=situation.layout, state=situation.state,
+                          costs=situation.costs, order=order, robot=situation.robot)
+        answer = self._call(RequestKind.GENERATE_GRAPH, ahead)
+        assert isinstance(answer, GraphAnswer)
+        base = graph.next_id()
+        ids = {s.id: base + i for i, s in enumerate(answer.subtasks)}
+        layout = situation.layout
+        pots = [p.id for p in layout.positions if p.tile.value == "P"]
+        busy = set(cook.targets)
+        free_pots = [p for p in pots if p not in busy]
+        nodes = []
+        for s in answer.subtasks:
+            node = s.model_copy(update={
+                "id": ids[s.id], "parents": [ids[p] for p in s.parents if p in ids],
+                "status": Status.UNKNOWN, "assignee": None, "running_time": 0,
+                "soup": graph.soup + 1})
+            pot_targets = [t for t in node.targets if layout.positions[t].tile.value == "P"]
+            if pot_targets:
+                if free_pots:
+                    node.targets = [t for t in node.targets if t not in busy]
+                elif node.task_type == TaskType.PUTTING:
+                    node.parents.append(plate.id)  # the pot must be emptied first
+            if node.task_type == TaskType.PUTTING and node.item == "soup":
+                node.parents.append(serve.id)  # serve in order
+            kept = self._notes.get(_note_key(node))
+            if kept and not node.notes:
+                node.notes, node.preferred = kept
+            nodes.append(node)
+        try:
+            graph.extend(nodes, order)
+        except GraphError:
+            return False
+        return True
+
+    def finish_soup(self, situation: Situation) -> SubtaskGraph:
+        """The current soup was served: move on to the planned next one, or plan one."""
+        graph = self.graph
+        if graph is not None and graph.soup_nodes(graph.soup + 1):
+            graph.drop_soup(graph.soup, situation.order)
+            self.soups += 1
+            return graph
+        return self.start_order(situation)
+
     def _remember_notes(self) -> None:
         if self.graph is None:
             return
@@ -105,7 +170,9 @@ class Coordinator:
         text = text.strip()
         if self.pending_suggestion is not None:
             suggestion, self.pending_suggestion = self.pending_suggestion, None
-            if _YES.match(text):
+            accepted = bool(_YES.match(text))
+            self.on_suggestion(accepted)
+            if accepted:
                 return self._accept(suggestion)
             if _NO.match(text):
                 return Reply("Okay, we keep the plan as it is.", "ack")
@@ -157,5 +224,7 @@ class Coordinator:
 
     def dismiss(self) -> None:
         """The human closed the conversation without answering."""
+        if self.pending_suggestion is not None:
+            self.on_suggestion(False)
         self.pending_question = None
         self.pending_suggestion = None

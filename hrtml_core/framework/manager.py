@@ -163,11 +163,13 @@ class Manager:
             role = self.role(event.chef)
             node = self._match(graph, role, event)
             if node is None:
+                if event.kind == EventKind.PLACED:
+                    changes += self._put_aside(graph, event)
                 continue
             done_by_events.append(node.id)
             changes += self._succeed(graph, node, role)
             if event.kind == EventKind.ADDED_TO_POT:
-                self._narrow_pot(graph, event.position)
+                self._narrow_pot(graph, event.position, node.soup)
         for role in ROLES:
             sid = self.assigned[role]
             if sid is None or sid not in graph:
@@ -214,6 +216,31 @@ class Manager:
                 return s
         return None
 
+    def _put_aside(self, graph: SubtaskGraph, event: Event) -> list[StatusChange]:
+        """An item put down on a counter outside the plan: its "get" is to be done again.
+
+        The get that fetched it (succeeded, its put not yet done) becomes ready
+        again, with the counter as an extra place to get it from.
+        """
+        for s in graph.subtasks:
+            if s.task_type != TaskType.GETTING or s.item != event.item or \
+                    s.status != Status.SUCCESS:
+                continue
+            kids = [k for k in graph.subtasks if s.id in k.parents and k.item == s.item
+                    and k.status != Status.SUCCESS]
+            if not kids:
+                continue
+            if event.position not in s.targets:
+                s.targets = [*s.targets, event.position]
+            graph.update(s.id, status=Status.UNKNOWN, assignee=None, running_time=0)
+            for k in kids:
+                if k.status != Status.EXECUTING:
+                    graph.update(k.id, status=Status.UNKNOWN)
+            graph.refresh()
+            return [StatusChange(s.id, s.name, "SUCCESS", s.status.value, None,
+                                 f"the {s.item} was put down at {event.position}")]
+        return []
+
     def _succeed(self, graph: SubtaskGraph, node: Subtask, role: str) -> list[StatusChange]:
         changes = [StatusChange(node.id, node.name, node.status.value, Status.SUCCESS.value,
                                 role)]
@@ -236,12 +263,13 @@ class Manager:
                 changes.append(StatusChange(sid, graph.get(sid).name, old.value, new.value))
         return changes
 
-    def _narrow_pot(self, graph: SubtaskGraph, pot: int | None) -> None:
+    def _narrow_pot(self, graph: SubtaskGraph, pot: int | None, soup: int) -> None:
         """Once the first ingredient is in a pot, the rest of this soup uses that pot."""
         if pot is None:
             return
         for s in graph.subtasks:
-            if s.status == Status.SUCCESS or pot not in s.targets or len(s.targets) < 2:
+            if s.status == Status.SUCCESS or pot not in s.targets or len(s.targets) < 2 \
+                    or s.soup != soup:
                 continue
             pots = [t for t in s.targets if graph.layout.positions[t].tile.value == "P"]
             if len(pots) > 1:

@@ -24,6 +24,7 @@ from pydantic import BaseModel, Field
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.framework.agent import RobotAgent
+from hrtml_core.framework.capability import HumanCapability, LLMCapability, task_complexity
 from hrtml_core.framework.coordinator import Coordinator, Reply
 from hrtml_core.framework.feedback import ModeView
 from hrtml_core.framework.humans import HumanSource, HumanView, RobotMessage
@@ -116,7 +117,13 @@ class Session:
                                    else _build("llm_backend", config.backend, pm))
         self.reasoner = Reasoner(self.backend, fallback=rules)
         self._tick = _Tick()
-        self.coordinator = Coordinator(self.reasoner, record=self._tick_call)
+        self.task = task_complexity(self.layout)
+        self.human_capability = HumanCapability()
+        self.llm_capability = LLMCapability()
+        self.mode_ticks: dict[str, int] = {}
+        self._shown_for: int | None = None
+        self.coordinator = Coordinator(self.reasoner, record=self._tick_call,
+                                       on_suggestion=self.llm_capability.suggestion)
         self.manager = Manager(self.reasoner, robot=self.robot, record=self._tick_call)
         self.agent = RobotAgent(self.layout, planner, self.robot, seed=config.seed)
         self.seconds = config.seconds or self.layout.trial.seconds
@@ -167,6 +174,8 @@ class Session:
         self.calls += 1
         self.fallbacks += int(record.fallback)
         self._tick.calls.append(record)
+        self.llm_capability.call(record.fallback, record.latency_ms,
+                                 self.layout.trial.tick_seconds)
 
     # -------------------------------------------------------------- views --
     @property
@@ -182,7 +191,9 @@ class Session:
                         ticks_total=self.ticks_total,
                         last_suggestion_tick=self.last_suggestion_tick,
                         new_human_assignment=self._new_human_assignment,
-                        human_messages=self.human_messages, robot_messages=self.robot_messages)
+                        human_messages=self.human_messages, robot_messages=self.robot_messages,
+                        stats={"task": self.task, "human": self.human_capability.value,
+                               "llm": self.llm_capability.value})
 
     def human_view(self) -> HumanView:
         return HumanView(layout=self.layout, state=self.state, chef=1 - self.robot,
@@ -274,6 +285,7 @@ class Session:
         view = self.mode_view()
         if self.instruction and self.mode.shows_instruction(view):
             self._say("instruction", self.instruction)
+            self._shown_for = self.suggested.id if self.suggested is not None else None
         self._new_human_assignment = False
         shown = self.instruction if self.mode.shows_instruction(view) else None
         human_view = self.human_view()
@@ -281,25 +293,49 @@ class Session:
         human_action = self.human.act(human_view)
         if human_action not in ACTIONS:
             human_action = "stay"
-        robot_action = self.agent.act(self.state, graph, self.manager.assigned["robot"])
+        human_sid = self.manager.assigned["human"]
+        human_targets = tuple(graph.get(human_sid).targets) if human_sid in graph else ()
+        robot_action = self.agent.act(self.state, graph, self.manager.assigned["robot"],
+                                      human_targets)
         joint = (robot_action, human_action) if self.robot == 0 else (human_action, robot_action)
         previous = self.state
+        had_subtask = self.manager.assigned["human"] is not None
+        human_task = self.manager.assigned["human"]
+        planned = self.manager.planned["human"]
+        current_mode = self.mode.current()
+        self.mode_ticks[current_mode] = self.mode_ticks.get(current_mode, 0) + 1
         result = self.kitchen.step(self.state, joint)
         self.state = result.state
         self.score += result.reward
         self.changes = self.manager.observe(graph, result.events, self.state,
                                             self._situation(previous=previous,
                                                             events=result.events))
+        self._rate_human(graph, had_subtask, human_action, human_task, planned)
         delivered = sum(1 for e in result.events if e.kind.value == "delivered")
         if delivered:
             self.soups = self.state.served
-        if graph.done or delivered:
             self._next_order(graph)
+        elif self.coordinator.lookahead(self._situation(),
+                                        self.kitchen.scorer.current_order(self.soups + 1)):
+            self._tick.revisions.append(("next soup planned ahead", None, []))
         self._record(previous.timestep, robot_action, human_action, result.reward,
                      result.events)
         if self.on_tick is not None:
             self.on_tick(self)
         return not self.done
+
+    def _rate_human(self, graph, had_subtask: bool, action: str, task: int | None,
+                    planned: int) -> None:
+        """Feed the human-capability estimate from this tick's status changes."""
+        self.human_capability.tick(had_subtask, action == "stay")
+        for change in self.changes:
+            if change.chef != "human" or change.new != "SUCCESS":
+                continue
+            if change.subtask == task and change.subtask in graph:
+                self.human_capability.finished(planned, graph.get(change.subtask).running_time)
+            if self._shown_for is not None:
+                self.human_capability.followed(change.subtask == self._shown_for)
+                self._shown_for = None
 
     def _assign(self, graph) -> None:
         if not self.manager.free():
@@ -337,11 +373,17 @@ class Session:
             fn()
 
     def _next_order(self, graph) -> None:
-        """The soup was served (or the graph finished): plan the next order."""
-        self.manager.reset()
-        self.suggested = None
-        self.instruction = None
-        new = self.coordinator.start_order(self._situation())
+        """A soup was served: the graph moves on to the next order."""
+        ahead = bool(graph.soup_nodes(graph.soup + 1))
+        new = self.coordinator.finish_soup(self._situation())
+        if not ahead:
+            self.manager.reset()
+            self.suggested = None
+            self.instruction = None
+        else:
+            for role in ("robot", "human"):
+                if self.manager.assigned[role] not in new:
+                    self.manager.assigned[role] = None
         self._tick.revisions.append(("next order", None, [f"{len(new)} subtasks"]))
 
     def _record(self, tick: int, robot_action: str, human_action: str, reward: int,
@@ -417,4 +459,7 @@ class Session:
             robot_messages=self.robot_messages, human_messages=self.human_messages,
             fallbacks=self.fallbacks, calls=self.calls,
             wall_seconds=time.perf_counter() - self._started, status=status,
+            extra={"mode_ticks": dict(self.mode_ticks), "task": self.task,
+                   "human_capability": self.human_capability.value,
+                   "llm_capability": self.llm_capability.value},
         )

@@ -218,6 +218,45 @@ class SubtaskGraph:
         """Whether every non-temporary subtask succeeded (the soup was served)."""
         return all(s.status == Status.SUCCESS for s in self._nodes.values() if not s.temporary)
 
+    def soup_nodes(self, soup: int) -> list[Subtask]:
+        return [s for s in self._nodes.values() if s.soup == soup and not s.temporary]
+
+    def extend(self, subtasks: list[Subtask], order: Order) -> None:
+        """Add the next soup's subtasks (a lookahead), checked against its own order.
+
+        The new subtasks may wait for current ones (e.g. the pot being emptied);
+        the whole graph stays valid for the current order, or nothing changes.
+        """
+        new = [s.model_copy(deep=True) for s in subtasks]
+        own = {s.id for s in new}
+        alone = [s.model_copy(update={"parents": [p for p in s.parents if p in own]})
+                 for s in new]
+        reasons = validate(alone, self.layout, order)
+        if set(own) & set(self._nodes):
+            reasons.append("the new subtasks reuse ids of the graph")
+        candidate = [s.model_copy(deep=True) for s in self._nodes.values()] + new
+        reasons += validate(candidate, self.layout, self.order)
+        if reasons:
+            raise GraphError(reasons)
+        self._set(candidate)
+
+    def drop_soup(self, soup: int, next_order: Order | None) -> None:
+        """The soup was served: forget its subtasks; the graph is now for the next order."""
+        keep = []
+        gone = {s.id for s in self._nodes.values() if s.soup == soup and not s.temporary}
+        for s in self._nodes.values():
+            if s.id in gone:
+                continue
+            node = s.model_copy(deep=True)
+            node.parents = [p for p in node.parents if p not in gone]
+            keep.append(node)
+        reasons = validate(keep, self.layout, next_order) if keep else []
+        if reasons:
+            raise GraphError(reasons)
+        self.order = next_order
+        self.soup = soup + 1
+        self._set(keep)
+
     # ------------------------------------------------------------- status --
     def refresh(self) -> list[tuple[int, Status, Status]]:
         """Derive READY / NOT_READY from the parents; returns the changes."""

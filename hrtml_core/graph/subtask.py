@@ -75,6 +75,8 @@ class Subtask(BaseModel):
     priority: float = Field(default=0.0, description="Accumulated cost to the sink.")
     running_time: int = Field(default=0, ge=0, description="Ticks spent executing it.")
     assignee: Chef | None = Field(default=None, description="Who is executing it now.")
+    soup: int = Field(default=0, ge=0,
+                      description="Which soup of the trial it belongs to (0 for the first).")
 
     @property
     def temporary(self) -> bool:

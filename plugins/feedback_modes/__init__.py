@@ -1,12 +1,13 @@
-"""Built-in feedback modes: inactive, passive, active, superactive."""
+"""Built-in feedback modes: inactive, passive, active, superactive, adaptive."""
 
 from __future__ import annotations
 
 from hrtml_core.hookspecs import Register, hookimpl
+from hrtml_plugins.feedback_modes.adaptive import AdaptiveMode
 from hrtml_plugins.feedback_modes.basic import ActiveMode, InactiveMode, PassiveMode, SuperactiveMode
 
 
 @hookimpl
 def register_feedback_modes(register: Register) -> None:
-    for mode in (InactiveMode, PassiveMode, ActiveMode, SuperactiveMode):
+    for mode in (InactiveMode, PassiveMode, ActiveMode, SuperactiveMode, AdaptiveMode):
         register(mode.name, mode)

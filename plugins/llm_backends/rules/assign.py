@@ -21,6 +21,7 @@ def _rank(s: Subtask, who: str, cost: int | None) -> tuple:
                                                          or s.assignee == who)
     return (
         not emergency_for_me,
+        s.soup,                           # the soup on the stove before the next one
         s.preferred not in (None, who),  # someone else prefers it: only if nothing else
         s.preferred != who,               # I prefer it (or the human said I should)
         -s.priority,
@@ -35,10 +36,16 @@ def pick(situation: Situation, who: str, exclude: set[int]) -> Subtask | None:
     if graph is None:
         return None
     chef = situation.state.chefs[situation.chef_index(who)]
+    other = "human" if who == "robot" else "robot"
+    other_task = situation.assigned.get(other)
+    other_on_current = other_task is not None and other_task in graph and \
+        graph.get(other_task).soup == graph.soup
     best, best_key = None, None
     for s in graph.ready():
         if s.id in exclude or s.assignee not in (None, who):
             continue
+        if s.soup > graph.soup and not other_on_current and who == "robot":
+            continue  # the next soup only while the other chef carries this one
         if s.status == Status.EMERGENCY and s.preferred not in (None, who):
             continue  # a temporary subtask asked of the other chef
         if s.preferred not in (None, who) and s.preferred in situation.free:

@@ -1,0 +1,94 @@
+"""Estimates for adaptive feedback: task complexity T, human capability C_h, LLM capability C_l.
+
+HRT-ML proposes choosing the feedback level from how T compares with C_h
+and C_l, but leaves the estimates open. hrtml's, all on a 0..1 scale:
+
+- T, from the layout alone: 0.6 x (1 - teaming fluency) + 0.25 if a recipe
+  mixes ingredients + 0.15 x the variety of orders (distinct recipes - 1,
+  at most 3, over 3). Corridors and dead ends, mixed soups and several
+  orders make a kitchen harder to share.
+- C_h, online from the human's record: 0.5 x efficiency (the planner's
+  optimal cost over the ticks the human took, per finished subtask) +
+  0.3 x (1 - idle share, the ticks it stood still while it had a subtask) +
+  0.2 x compliance (how often it did the subtask an instruction asked for).
+- C_l, online from the backend's record in this session: 0.5 x validity
+  (answers that needed no fallback) + 0.2 x speed (1 when a call fits in a
+  tick, falling to 0 at ten ticks) + 0.3 x acceptance (suggestions the human
+  accepted).
+
+Each estimate starts from a prior worth a few observations, so one early
+event does not swing the mode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from hrtml_core.kitchen.fluency import fluency
+from hrtml_core.kitchen.layout import Layout
+
+
+def task_complexity(layout: Layout) -> float:
+    mixed = any(len(set(o.ingredients)) > 1 for o in layout.orders)
+    variety = min(3, len({o.recipe for o in layout.orders}) - 1) / 3
+    return round(0.6 * (1 - fluency(layout)) + 0.25 * mixed + 0.15 * variety, 4)
+
+
+@dataclass
+class _Rate:
+    """A running mean with a prior worth `weight` observations."""
+
+    prior: float
+    weight: float = 3.0
+    total: float = 0.0
+    count: int = 0
+
+    def add(self, value: float) -> None:
+        self.total += value
+        self.count += 1
+
+    @property
+    def value(self) -> float:
+        return (self.prior * self.weight + self.total) / (self.weight + self.count)
+
+
+@dataclass
+class HumanCapability:
+    efficiency: _Rate = field(default_factory=lambda: _Rate(0.6))
+    active: _Rate = field(default_factory=lambda: _Rate(0.7, weight=20))
+    compliance: _Rate = field(default_factory=lambda: _Rate(0.6))
+
+    def finished(self, planned: int, took: int) -> None:
+        self.efficiency.add(min(1.0, (planned + 1) / (took + 1)))
+
+    def tick(self, had_subtask: bool, stood_still: bool) -> None:
+        if had_subtask:
+            self.active.add(0.0 if stood_still else 1.0)
+
+    def followed(self, yes: bool) -> None:
+        self.compliance.add(1.0 if yes else 0.0)
+
+    @property
+    def value(self) -> float:
+        return round(0.5 * self.efficiency.value + 0.3 * self.active.value
+                     + 0.2 * self.compliance.value, 4)
+
+
+@dataclass
+class LLMCapability:
+    validity: _Rate = field(default_factory=lambda: _Rate(0.8))
+    speed: _Rate = field(default_factory=lambda: _Rate(0.8))
+    acceptance: _Rate = field(default_factory=lambda: _Rate(0.5))
+
+    def call(self, fallback: bool, latency_ms: float, tick_seconds: float) -> None:
+        self.validity.add(0.0 if fallback else 1.0)
+        ticks = latency_ms / 1000 / tick_seconds
+        self.speed.add(max(0.0, min(1.0, 1 - (ticks - 1) / 9)))
+
+    def suggestion(self, accepted: bool) -> None:
+        self.acceptance.add(1.0 if accepted else 0.0)
+
+    @property
+    def value(self) -> float:
+        return round(0.5 * self.validity.value + 0.2 * self.speed.value
+                     + 0.3 * self.acceptance.value, 4)

@@ -1,0 +1,106 @@
+"""The adaptive feedback mode HRT-ML proposed: choose the level from T, C_h and C_l.
+
+HRT-ML's rule, with T the task complexity, C_h the human's capability and
+C_l the LLM's (estimates: hrtml_core.framework.capability):
+
+    C_h > T, C_l < T  -> passive to active  (the human leads; the robot asks little)
+    C_h < T, C_l > T  -> superactive         (the robot closes the gap)
+    C_h < T, C_l < T  -> passive to active  (frequent advice would mislead)
+    C_h > T, C_l > T  -> active              (peers, at a comfortable pace)
+
+"Passive to active" is resolved by how far the LLM falls short: active when
+C_l is within `margin` of T, passive below that. Hysteresis: a comparison
+only flips when an estimate crosses T by more than `margin`; a new target
+must hold for `settle_seconds` and the last switch be `dwell_seconds` old.
+Every switch is returned with the estimates that caused it.
+"""
+
+from __future__ import annotations
+
+from hrtml_core.framework.feedback import ModeSwitch, ModeView
+from hrtml_plugins.feedback_modes.basic import (
+    ActiveMode,
+    FixedMode,
+    PassiveMode,
+    SuperactiveMode,
+)
+
+
+class AdaptiveMode:
+    name = "adaptive"
+
+    def __init__(self, every_seconds: float = 20.0, margin: float = 0.05,
+                 settle_seconds: float = 4.0, dwell_seconds: float = 10.0) -> None:
+        self.every_seconds = every_seconds
+        self.margin = margin
+        self.settle_seconds = settle_seconds
+        self.dwell_seconds = dwell_seconds
+        self._modes: dict[str, FixedMode] = {
+            m.name: m(every_seconds) for m in (PassiveMode, ActiveMode, SuperactiveMode)}
+        self._current: str | None = None
+        self._human_above: bool | None = None
+        self._llm_above: bool | None = None
+        self._candidate: str | None = None
+        self._candidate_since = 0
+        self._switched_at = 0
+
+    # The fixed modes' answers, for the mode in force.
+    def _mode(self) -> FixedMode:
+        mode = self._modes[self._current or "passive"]
+        mode.every_seconds = self.every_seconds
+        return mode
+
+    def current(self) -> str:
+        return self._current or "passive"
+
+    def human_can_chat(self) -> bool:
+        return True
+
+    def wants_suggestion(self, view: ModeView) -> bool:
+        return self._mode().wants_suggestion(view)
+
+    def shows_instruction(self, view: ModeView) -> bool:
+        return self._mode().shows_instruction(view)
+
+    # The rule.
+    def _above(self, previous: bool | None, value: float, threshold: float) -> bool:
+        if previous is None:
+            return value > threshold
+        if previous:
+            return value > threshold - self.margin
+        return value > threshold + self.margin
+
+    def target(self, task: float, human: float, llm: float) -> str:
+        self._human_above = self._above(self._human_above, human, task)
+        self._llm_above = self._above(self._llm_above, llm, task)
+        if not self._human_above and self._llm_above:
+            return "superactive"
+        if self._human_above and self._llm_above:
+            return "active"
+        return "active" if llm >= task - self.margin else "passive"
+
+    def observe(self, view: ModeView) -> ModeSwitch | None:
+        stats = view.stats or {}
+        if not {"task", "human", "llm"} <= stats.keys():
+            return None
+        goal = self.target(stats["task"], stats["human"], stats["llm"])
+        reason = {"task": stats["task"], "human": stats["human"], "llm": stats["llm"],
+                  "tick": view.tick}
+        if self._current is None:
+            self._current = goal
+            self._switched_at = view.tick
+            return ModeSwitch("adaptive", goal, {**reason, "why": "start"})
+        if goal == self._current:
+            self._candidate = None
+            return None
+        if goal != self._candidate:
+            self._candidate, self._candidate_since = goal, view.tick
+            return None
+        held = (view.tick - self._candidate_since) * view.tick_seconds
+        dwelt = (view.tick - self._switched_at) * view.tick_seconds
+        if held < self.settle_seconds or dwelt < self.dwell_seconds:
+            return None
+        old, self._current = self._current, goal
+        self._switched_at = view.tick
+        self._candidate = None
+        return ModeSwitch(old, goal, reason)
