@@ -207,7 +207,8 @@ class SubtaskGraph:
 
     def ready(self) -> list[Subtask]:
         """Subtasks a chef may start now: emergencies first, then by priority (highest first)."""
-        open_ = [s for s in self._nodes.values() if s.status in OPEN_STATUSES]
+        open_ = [s for s in self._nodes.values() if s.status in OPEN_STATUSES
+                 and all(self._nodes[p].status in _FINISHED for p in s.parents)]
         return sorted(open_, key=lambda s: (s.status != Status.EMERGENCY, -s.priority, s.id))
 
     def executing(self) -> list[Subtask]:
@@ -432,11 +433,11 @@ def _handoff(items: dict[int, Subtask], rev: InsertHandoff, layout: Layout, need
     item = get.item
     put = Subtask(id=nxt, name=f"Put {item} on counter {rev.counter}",
                   task_type=TaskType.PUTTING, item=item, targets=[rev.counter],
-                  parents=[rev.after], preferred=rev.giver,
+                  parents=[rev.after], preferred=rev.giver, soup=get.soup,
                   notes=f"hand-off: {rev.giver} puts it here" if rev.giver else "")
     take = Subtask(id=nxt + 1, name=f"Get {item} from counter {rev.counter}",
                    task_type=TaskType.GETTING, item=item, targets=[rev.counter],
-                   parents=[nxt], preferred=rev.taker,
+                   parents=[nxt], preferred=rev.taker, soup=get.soup,
                    notes=f"hand-off: {rev.taker} takes it from here" if rev.taker else "")
     items[put.id] = put
     items[take.id] = take
