@@ -27,6 +27,7 @@ from hrtml_core.plugins import (
 
 from hrtml_core.cli_chat import chat_command
 from hrtml_core.cli_layouts import layouts_app
+from hrtml_core.cli_llm import llm_app, prompts_app
 
 
 def _version_callback(value: bool) -> None:
@@ -89,8 +90,13 @@ def make_app() -> typer.Typer:
     new_app.command("chat")(chat_command)
 
     # --- Other built-in commands and sub-apps go here (play, eval, study, report, ...) ---
+    from hrtml_core.cli_eval import eval_command, report_command
+    new_app.command("eval")(eval_command)
+    new_app.command("report")(report_command)
     if layouts_app is not None:
         new_app.add_typer(layouts_app, name="layouts")
+    new_app.add_typer(llm_app, name="llm")
+    new_app.add_typer(prompts_app, name="prompts")
     return new_app
 
 

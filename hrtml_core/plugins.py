@@ -28,6 +28,8 @@ DEFAULT_PLUGINS: tuple[str, ...] = (
     "hrtml_plugins.planners",
     "hrtml_plugins.llm_backends",
     "hrtml_plugins.feedback_modes",
+    "hrtml_plugins.humans",
+    "hrtml_prompts",
 )
 
 KINDS: dict[str, str] = {

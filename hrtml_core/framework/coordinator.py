@@ -93,26 +93,39 @@ class Coordinator:
         The next soup uses another pot when there is one; otherwise its ingredients
         wait for this soup to leave the pot. It is served after this one.
         """
+        ahead = self.lookahead_situation(situation, order)
+        if ahead is None:
+            return False
+        return self.add_lookahead(self._call(RequestKind.GENERATE_GRAPH, ahead), order)
+
+    def lookahead_situation(self, situation: Situation, order) -> Situation | None:
+        """The situation to plan the next soup from, or None when it is not time yet."""
         graph = self.graph
         if graph is None or order is None or graph.soup_nodes(graph.soup + 1):
+            return None
+        cook = next((s for s in graph.soup_nodes(graph.soup)
+                     if s.task_type == TaskType.OPERATING), None)
+        if cook is None or cook.status != Status.SUCCESS:
+            return None
+        return Situation(layout=situation.layout, state=situation.state,
+                         costs=situation.costs, order=order, robot=situation.robot)
+
+    def add_lookahead(self, answer: GraphAnswer, order) -> bool:
+        """Fit the next soup's graph into the current one (new ids, pot, serving order)."""
+        graph = self.graph
+        if graph is None or graph.soup_nodes(graph.soup + 1):
             return False
         current = graph.soup_nodes(graph.soup)
         cook = next((s for s in current if s.task_type == TaskType.OPERATING), None)
-        if cook is None or cook.status != Status.SUCCESS:
-            return False
         plate = next((s for s in current if s.task_type == TaskType.GETTING
                       and s.item == "soup"), None)
         serve = next((s for s in current if s.task_type == TaskType.PUTTING
                       and s.item == "soup"), None)
-        if plate is None or serve is None:
+        if cook is None or plate is None or serve is None:
             return False
-        ahead = Situation(layout=situation.layout, state=situation.state,
-                          costs=situation.costs, order=order, robot=situation.robot)
-        answer = self._call(RequestKind.GENERATE_GRAPH, ahead)
-        assert isinstance(answer, GraphAnswer)
         base = graph.next_id()
         ids = {s.id: base + i for i, s in enumerate(answer.subtasks)}
-        layout = situation.layout
+        layout = graph.layout
         pots = [p.id for p in layout.positions if p.tile.value == "P"]
         busy = set(cook.targets)
         free_pots = [p for p in pots if p not in busy]

@@ -83,19 +83,30 @@ class Manager:
 
     # ---------------------------------------------------------- assigning --
     def assign(self, graph: SubtaskGraph, situation: Situation) -> Assignment | None:
-        """Ask for subtasks for the free chefs; apply the answer to the graph."""
+        """Ask for subtasks for the free chefs and apply the answer (waits for it)."""
+        if self.prepare(graph, situation) is None:
+            return None
+        result = self.reasoner.call(RequestKind.ASSIGN, situation)
+        return self.finish(graph, result, situation)
+
+    def prepare(self, graph: SubtaskGraph, situation: Situation) -> Situation | None:
+        """Fill the situation for an ASSIGN request; None when nobody needs a subtask."""
         free = self.free()
         if not free or not graph.ready():
             return None
         situation.graph = graph
         situation.free = free
         situation.assigned = dict(self.assigned)
-        result = self.reasoner.call(RequestKind.ASSIGN, situation)
+        return situation
+
+    def finish(self, graph: SubtaskGraph, result, situation: Situation) -> Assignment | None:
+        """Apply an ASSIGN answer to the graph as it is now (it may have changed)."""
         self.record(result.record)
         answer = result.answer
         assert isinstance(answer, AssignmentAnswer)
-        if answer.robot_subtask is None and "robot" in free \
-                and self.human_stale(situation.state.timestep):
+        if answer.robot_subtask is None and self.assigned["robot"] is None \
+                and self.human_stale(situation.state.timestep) and \
+                self.reasoner.inline:
             # Keep the robot busy: the human is not doing its subtask, so it is free to take.
             self.release(graph, "human")
             situation.free = self.free()
@@ -103,6 +114,8 @@ class Manager:
             result = self.reasoner.call(RequestKind.ASSIGN, situation)
             self.record(result.record)
             answer = result.answer
+        elif answer.robot_subtask is None and self.human_stale(situation.state.timestep):
+            self.release(graph, "human")  # the next call may give it to the robot
         return self.apply_assignment(graph, answer, situation.state, situation.costs,
                                      result.record)
 

@@ -14,7 +14,6 @@ clock, ticks are paced at `tick_seconds` for people.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -24,6 +23,7 @@ from pydantic import BaseModel, Field
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.framework.agent import RobotAgent
+from hrtml_core.framework.calls import CallRunner
 from hrtml_core.framework.capability import HumanCapability, LLMCapability, task_complexity
 from hrtml_core.framework.coordinator import Coordinator, Reply
 from hrtml_core.framework.feedback import ModeView
@@ -37,8 +37,9 @@ from hrtml_core.kitchen.rules import Kitchen
 from hrtml_core.kitchen.state import KitchenState
 from hrtml_core.planning.costs import cost_table
 from hrtml_core.plugins import HrtmlPluginManager, registry
-from hrtml_core.reasoning.caller import CallRecord, Reasoner
-from hrtml_core.reasoning.requests import Situation
+from hrtml_core.reasoning.caller import CallRecord, CallResult, Reasoner
+from hrtml_core.reasoning.requests import RequestKind, Situation
+from hrtml_core.reasoning.select import renderer_for, resolve_backend
 
 MAX_QUESTION_WAIT = 200
 """Polls of a simulated human for an answer before the question is dropped."""
@@ -50,6 +51,9 @@ class SessionConfig(BaseModel):
     layout: str = "easy"
     mode: str = "passive"
     backend: str = "rules"
+    prompts: str | None = None
+    """A registered prompt set or a folder; None: the default set (for backends that read
+    prompts)."""
     planner: str = "greedy-dfs"
     human: str = "scripted"
     participant: str | None = None
@@ -114,8 +118,11 @@ class Session:
             self.mode.every_seconds = config.suggest_every
         rules = _build("llm_backend", "rules", pm)
         self.backend = backend or (rules if config.backend == "rules"
-                                   else _build("llm_backend", config.backend, pm))
-        self.reasoner = Reasoner(self.backend, fallback=rules)
+                                   else resolve_backend(config.backend, pm))
+        self.reasoner = Reasoner(self.backend, fallback=rules,
+                                 render=renderer_for(config.prompts, self.backend, pm))
+        self.runner = CallRunner(self.reasoner.inline, config.virtual_clock,
+                                 self.layout.trial.tick_seconds)
         self._tick = _Tick()
         self.task = task_complexity(self.layout)
         self.human_capability = HumanCapability()
@@ -138,11 +145,12 @@ class Session:
         self.conversation_open = False
         self.last_suggestion_tick: int | None = 0
         self.instruction: str | None = None
+        self.shown_instruction: str | None = None
+        """The instruction on the human's screen (shown by the mode, kept until it is done)."""
         self.suggested: Subtask | None = None
         self.trial_id: int | None = None
         self.changes: list[StatusChange] = []
         self.dialogue: list[RobotMessage] = []
-        self._deferred: list[tuple[int, Callable[[], None]]] = []
         self._wait_polls = 0
         self._started = time.perf_counter()
         self._next_wall = 0.0
@@ -199,7 +207,8 @@ class Session:
         return HumanView(layout=self.layout, state=self.state, chef=1 - self.robot,
                          tick=self.state.timestep, costs=self.costs,
                          graph=self.coordinator.graph, suggested=self.suggested,
-                         instruction=self.instruction, can_chat=self.mode.human_can_chat(),
+                         instruction=self.shown_instruction,
+                         can_chat=self.mode.human_can_chat(),
                          conversation_open=self.conversation_open)
 
     # ----------------------------------------------------------- dialogue --
@@ -229,7 +238,14 @@ class Session:
             self._say("reply", "(The robot does not talk in this mode.)")
             return None
         self._wait_polls = 0
-        reply = self.coordinator.on_message(text, self._situation())
+        situation = self._situation()
+        if not self.reasoner.inline and not self.config.virtual_clock:
+            # The game pauses while the robot thinks; the reply comes on a later tick.
+            self.conversation_open = True
+            self.runner.submit("chat", lambda: self.coordinator.on_message(text, situation),
+                               self._reply, self.state.timestep)
+            return None
+        reply = self.coordinator.on_message(text, situation)
         self._reply(reply)
         return reply
 
@@ -261,6 +277,7 @@ class Session:
         """Advance one tick (or wait, while a conversation is open). False when the trial ended."""
         if self.done:
             return False
+        self.runner.poll(self.state.timestep)
         self._poll_human_messages()
         if self.conversation_open:
             self._wait_polls += 1
@@ -273,24 +290,26 @@ class Session:
         switch = self.mode.observe(view)
         if switch is not None:
             self._tick.switches.append(switch)
-        if self.mode.wants_suggestion(view):
+        if self.mode.wants_suggestion(view) and not self.runner.busy("suggest"):
             self.last_suggestion_tick = self.state.timestep
-            reply = self.coordinator.suggest(self._situation())
-            if reply is not None:
-                self._reply(reply)
-                if self.conversation_open:
-                    return True
-        self._run_deferred()
+            situation = self._situation()
+            if not self.reasoner.inline:
+                situation.graph = graph.copy()
+            self.runner.submit("suggest", lambda: self.coordinator.suggest(situation),
+                               self._on_suggestion, self.state.timestep)
+            if self.conversation_open:
+                return True
         self._assign(graph)
         view = self.mode_view()
+        if self.manager.assigned["human"] is None or self.suggested is None or \
+                self.manager.assigned["human"] != self.suggested.id:
+            self.shown_instruction = None  # done, or taken back
         if self.instruction and self.mode.shows_instruction(view):
             self._say("instruction", self.instruction)
+            self.shown_instruction = self.instruction
             self._shown_for = self.suggested.id if self.suggested is not None else None
         self._new_human_assignment = False
-        shown = self.instruction if self.mode.shows_instruction(view) else None
-        human_view = self.human_view()
-        human_view.instruction = shown
-        human_action = self.human.act(human_view)
+        human_action = self.human.act(self.human_view())
         if human_action not in ACTIONS:
             human_action = "stay"
         human_sid = self.manager.assigned["human"]
@@ -315,9 +334,8 @@ class Session:
         if delivered:
             self.soups = self.state.served
             self._next_order(graph)
-        elif self.coordinator.lookahead(self._situation(),
-                                        self.kitchen.scorer.current_order(self.soups + 1)):
-            self._tick.revisions.append(("next soup planned ahead", None, []))
+        else:
+            self._plan_ahead()
         self._record(previous.timestep, robot_action, human_action, result.reward,
                      result.events)
         if self.on_tick is not None:
@@ -338,23 +356,47 @@ class Session:
                 self._shown_for = None
 
     def _assign(self, graph) -> None:
-        if not self.manager.free():
+        if not self.manager.free() or self.runner.busy("assign"):
             return
-        before = time.perf_counter()
-        assignment = self.manager.assign(graph, self._situation())
-        if assignment is None:
+        situation = self.manager.prepare(graph, self._situation())
+        if situation is None:
             return
-        latency = time.perf_counter() - before
-        lag = math.floor(latency / self.layout.trial.tick_seconds) if self.config.virtual_clock \
-            and not self.reasoner.inline else 0
-        if lag:
-            # The answer "arrives" after its latency: the robot keeps going meanwhile.
-            # (Already applied to the graph; the robot only starts it later.)
-            sid = self.manager.assigned["robot"]
-            self.manager.assigned["robot"] = None
-            self._deferred.append((self.state.timestep + lag,
-                                   lambda: self.manager.assigned.__setitem__("robot", sid)))
-        self._log_assignment(assignment)
+        if not self.reasoner.inline:
+            situation.graph = graph.copy()  # the loop goes on changing the real one
+        request = self.reasoner.prepare(RequestKind.ASSIGN, situation)
+        self.runner.submit("assign", lambda: self.reasoner.run(request),
+                           lambda result: self._on_assignment(result, situation),
+                           self.state.timestep)
+
+    def _on_assignment(self, result: CallResult, asked: Situation) -> None:
+        graph = self.coordinator.graph
+        now = asked if self.reasoner.inline else (
+            self.manager.prepare(graph, self._situation()) or self._situation())
+        assignment = self.manager.finish(graph, result, now)
+        if assignment is not None:
+            self._log_assignment(assignment)
+
+    def _on_suggestion(self, reply: Reply | None) -> None:
+        if reply is not None:
+            self._reply(reply)
+
+    def _plan_ahead(self) -> None:
+        """Once this soup cooks, plan the next one (a GENERATE_GRAPH call beside the loop)."""
+        if self.runner.busy("lookahead"):
+            return
+        order = self.kitchen.scorer.current_order(self.soups + 1)
+        ahead = self.coordinator.lookahead_situation(self._situation(), order)
+        if ahead is None:
+            return
+        request = self.reasoner.prepare(RequestKind.GENERATE_GRAPH, ahead)
+
+        def done(result: CallResult) -> None:
+            self._tick_call(result.record)
+            if self.coordinator.add_lookahead(result.answer, order):
+                self._tick.revisions.append(("next soup planned ahead", None, []))
+
+        self.runner.submit("lookahead", lambda: self.reasoner.run(request), done,
+                           self.state.timestep)
 
     def _log_assignment(self, a: Assignment) -> None:
         if a.robot is not None:
@@ -365,13 +407,6 @@ class Session:
             self._new_human_assignment = True
             self._tick.assignments.append(("human", a.human, a.instruction))
 
-    def _run_deferred(self) -> None:
-        now = self.state.timestep
-        due = [f for t, f in self._deferred if t <= now]
-        self._deferred = [(t, f) for t, f in self._deferred if t > now]
-        for fn in due:
-            fn()
-
     def _next_order(self, graph) -> None:
         """A soup was served: the graph moves on to the next order."""
         ahead = bool(graph.soup_nodes(graph.soup + 1))
@@ -380,6 +415,7 @@ class Session:
             self.manager.reset()
             self.suggested = None
             self.instruction = None
+            self.shown_instruction = None
         else:
             for role in ("robot", "human"):
                 if self.manager.assigned[role] not in new:
@@ -447,6 +483,7 @@ class Session:
         return self._finish("finished")
 
     def _finish(self, status: str) -> TrialSummary:
+        self.runner.close()
         self.reasoner.close()
         if self.store is not None and self.trial_id is not None:
             try:

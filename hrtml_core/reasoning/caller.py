@@ -82,9 +82,22 @@ class Reasoner:
         return bool(getattr(self.backend, "inline", False))
 
     def call(self, kind: RequestKind, situation: Situation) -> CallResult:
+        """Prepare and run a request here and now (waits for the answer)."""
+        return self.run(self.prepare(kind, situation))
+
+    def prepare(self, kind: RequestKind, situation: Situation) -> Request:
+        """Build the request (context and messages) from the situation as it is now.
+
+        Done on the game loop's thread; `run` may then happen on another one.
+        """
         context = build_context(kind, situation)
         messages = self.render(kind, context) if self.render else []
-        request = Request(kind=kind, context=context, situation=situation, messages=messages)
+        return Request(kind=kind, context=context, situation=situation, messages=messages)
+
+    def run(self, request: Request) -> CallResult:
+        """Ask, validate, retry within the deadline, else fall back. Never raises for a
+        backend's failure (only when no fallback is left)."""
+        kind = request.kind
         start = time.perf_counter()
         deadline = start + self.deadlines[kind]
         errors: list[str] = []

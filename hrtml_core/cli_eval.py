@@ -1,0 +1,203 @@
+"""`hrtml eval` and `hrtml report`: the study design played headless, and its plots.
+
+Both import their machinery inside the command body so `hrtml --help` stays
+fast. User errors (an unknown mode, a file that is not a store) print one
+line on stderr and exit 2, whether run through `main()` or a test runner.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+
+def _fail(error: Exception) -> typer.Exit:
+    typer.echo(f"error: {error}", err=True)
+    return typer.Exit(2)
+
+
+def _names(text: str | None, default: tuple[str, ...]) -> list[str]:
+    if text is None:
+        return list(default)
+    return list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
+
+
+def eval_command(
+    layouts: Annotated[str | None, typer.Option(
+        "--layouts", help="Comma-separated layouts. [default: easy,medium,hard]")] = None,
+    modes: Annotated[str | None, typer.Option(
+        "--modes", help="Comma-separated feedback modes. "
+        "[default: inactive,passive,active,superactive,adaptive]")] = None,
+    humans: Annotated[str, typer.Option(
+        "--humans", help="sim: a sampled population; or one human model for everyone "
+        "(greedy, follower) with per-participant seeds.")] = "sim",
+    participants: Annotated[int, typer.Option(
+        "--participants", help="Simulated participants.", min=1)] = 16,
+    seconds: Annotated[float | None, typer.Option(
+        "--seconds", help="Trial length in seconds. [default: each layout's own]")] = None,
+    llm: Annotated[str, typer.Option("--llm", help="Reasoning backend.")] = "rules",
+    planner: Annotated[str, typer.Option("--planner", help="Path planner.")] = "greedy-dfs",
+    seed: Annotated[int, typer.Option(
+        "--seed", help="Seeds the population, the trial orders and the trials.")] = 0,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", help="Worker processes. [default: the number of CPUs]", min=1)] = None,
+    db: Annotated[Path, typer.Option(
+        "--db", help="The SQLite store; rerun with the same one to resume.")]
+    = Path("hrtml-eval.db"),
+    as_json: Annotated[bool, typer.Option(
+        "--json", help="Print the summary as a JSON list of rows instead of tables.")] = False,
+    quiet: Annotated[bool, typer.Option(
+        "--quiet", "-q", help="No progress bar and no status line.")] = False,
+) -> None:
+    """Play HRT-ML's design headless: layouts x feedback modes x simulated participants.
+
+    Each participant plays every (layout, mode) scenario once, in its own
+    seeded random order, as in the paper. Trials run in parallel and go into
+    the store; rerunning with the same store and settings skips finished
+    trials. The results are simulations, not a study with people.
+    """
+    from hrtml_core import evaluation as ev
+    from hrtml_core.errors import HrtmlError
+
+    if seconds is not None and seconds <= 0:
+        raise _fail(ev.EvalError(f"--seconds must be positive, not {seconds:g}"))
+    try:
+        layout_names = _names(layouts, ev.DEFAULT_LAYOUTS)
+        mode_names, skipped = ev.check_names(layout_names, _names(modes, ev.DEFAULT_MODES),
+                                             humans, llm, planner,
+                                             skip_missing_modes=modes is None)
+        for mode in skipped:
+            typer.echo(f"warning: feedback mode {mode!r} is not registered: skipped", err=True)
+        people = ev.participants(participants, humans, seed)
+        plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
+                              backend=llm, planner=planner)
+        with _progress(quiet) as progress:
+            run = ev.run_eval(plan, db, workers=workers, progress=progress)
+        metrics = ev.trial_metrics(db, run.trial_ids)
+    except HrtmlError as error:
+        raise _fail(error) from None
+    rows = ev.summarize(metrics)
+    if as_json:
+        typer.echo(json.dumps(rows, indent=2))
+    else:
+        _print_tables(rows, humans)
+    if not quiet:
+        rate = run.ran / run.seconds if run.seconds > 0 else 0.0
+        typer.echo(f"{len(plan)} trials: {run.ran} run, {run.skipped} already in the store, "
+                   f"{len(run.failed)} failed; {run.seconds:.1f} s ({rate:.1f} trials/s, "
+                   f"{run.workers} workers) -> {db}", err=True)
+    for spec, error in run.failed[:5]:
+        typer.echo(f"error: trial {spec.layout}/{spec.mode}/{spec.participant} failed: {error}",
+                   err=True)
+    if run.failed:
+        raise typer.Exit(1)
+
+
+class _progress:
+    """A rich progress bar on stderr, refreshed by the callback (no thread: workers fork)."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.enabled = not quiet and sys.stderr.isatty()
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __enter__(self) -> Any:
+        if not self.enabled:
+            return None
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.bar = Progress(TextColumn("trials"), BarColumn(), MofNCompleteColumn(),
+                            TimeElapsedColumn(), TimeRemainingColumn(),
+                            console=Console(stderr=True), auto_refresh=False, transient=True)
+        self.bar.start()
+        self.task = self.bar.add_task("trials", total=None)
+        return self.update
+
+    def update(self, done: int, total: int) -> None:
+        self.bar.update(self.task, completed=done, total=total, refresh=True)
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _share_text(row: dict[str, Any]) -> str:
+    """Where an adaptive mode spent its ticks, e.g. "passive 40%, active 60%"."""
+    share = row["mode_share"]
+    if list(share) == [row["mode"]]:
+        return ""
+    return ", ".join(f"{k} {v:.0%}" for k, v in share.items())
+
+
+def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
+    """One table per layout, one row per mode (and human model, if several).
+
+    Where an adaptive mode spent its time goes on a line under the table, so
+    the table fits an 80-column terminal.
+    """
+    from rich.console import Console
+    from rich.table import Table
+
+    from hrtml_core.evaluation import fmt
+
+    console = Console()
+    several = len({r["human"] for r in rows}) > 1
+    for layout in dict.fromkeys(r["layout"] for r in rows):
+        table = Table(title=f"{layout}: simulated humans ({humans}), means per trial",
+                      title_justify="left")
+        columns = ["mode"] + (["human"] if several else []) + [
+            "n", "score", "sd", "soups", "msgs", "reading", "fallbacks"]
+        for name in columns:
+            table.add_column(name, justify="left" if name in ("mode", "human") else "right",
+                             no_wrap=True)
+        mine = [r for r in rows if r["layout"] == layout]
+        for r in mine:
+            table.add_row(r["mode"], *([r["human"]] if several else []), str(r["trials"]),
+                          fmt(r["score_mean"]), fmt(r["score_sd"]), fmt(r["soups_mean"], 2),
+                          fmt(r["robot_messages_mean"]), fmt(r["reading_ticks_mean"]),
+                          fmt(r["fallbacks_mean"], 2))
+        console.print(table)
+        for r in mine:
+            if _share_text(r):
+                who = f" ({r['human']})" if several else ""
+                console.print(f"  {r['mode']}{who} spent its ticks in: {_share_text(r)}")
+    console.print("[dim]msgs: robot messages; reading: ticks the simulated human lost reading "
+                  "them; fallbacks: backend answers replaced by the rules backend.[/dim]")
+
+
+def report_command(
+    db: Annotated[Path, typer.Argument(help="An hrtml store (from eval, play or a study).")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", help="Output folder. [default: <db name>-report next to the db]")]
+    = None,
+) -> None:
+    """Write plots (PNG), trials.csv and README.txt from a store's finished trials.
+
+    Score box plots per layout by feedback mode (the paper's figure), robot
+    messages and reading time by mode, and the adaptive mode's timeline.
+    Needs matplotlib: pip install 'hrtml[report]'.
+    """
+    from hrtml_core.errors import HrtmlError
+    from hrtml_core.report import write_report
+
+    try:
+        report = write_report(db, out)
+    except HrtmlError as error:
+        raise _fail(error) from None
+    typer.echo(f"report of {report.trials} trials ({report.source}) in {report.out}/")
+    for file in report.files:
+        typer.echo(f"  {file}")
+    for note in report.notes:
+        typer.echo(f"note: {note}")

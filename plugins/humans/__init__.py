@@ -1,0 +1,30 @@
+"""Built-in simulated human partners: greedy, follower, sim; and a population sampler.
+
+Every model is registered as ``factory(layout, chef, seed, params=None) -> HumanSource``
+(`HumanFactory`); see docs/humans.md. These are simulations, not people.
+"""
+
+from __future__ import annotations
+
+from hrtml_plugins.humans.base import HumanFactory, SimulatedHuman
+from hrtml_plugins.humans.models import FollowerHuman, GreedyHuman, SimHuman, SimParams
+from hrtml_plugins.humans.population import (
+    Participant,
+    PopulationSpec,
+    build_human,
+    sample_population,
+)
+
+from hrtml_core.hookspecs import Register, hookimpl
+
+__all__ = [
+    "FollowerHuman", "GreedyHuman", "HumanFactory", "Participant", "PopulationSpec",
+    "SimHuman", "SimParams", "SimulatedHuman", "build_human", "register_human_models",
+    "sample_population",
+]
+
+
+@hookimpl
+def register_human_models(register: Register) -> None:
+    for model in (GreedyHuman, FollowerHuman, SimHuman):
+        register(model.name, model)

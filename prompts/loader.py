@@ -1,0 +1,316 @@
+"""Prompt sets: the templates LLM backends are prompted with, kept as text files.
+
+A prompt set is a folder:
+
+```
+my_set/
+  set.toml                 optional: description = "..."
+  generate_graph.txt       one file per template (TEMPLATE_NAMES), all required
+  classify_message.txt
+  revise_graph_1.txt       revise, query type 1 (structure change)
+  revise_graph_2.txt       revise, query type 2 (preference)
+  revise_graph_3.txt       revise, query type 3 (temporary subtask)
+  suggest.txt
+  assign.txt
+  judge_status.txt
+  _procedure.txt           partials: "_name.txt" is available to templates as $name
+```
+
+A template file is a list of chat messages, each opened by a line holding only
+``[system]``, ``[user]`` or ``[assistant]``. Text is substituted with Python's
+``string.Template``: ``$name`` or ``${name}``, ``$$`` for a literal dollar sign.
+Variables are the ones in :data:`VARIABLES` plus the set's partials (partials
+may use the variables, not other partials). Everything is checked when the set
+is loaded: a missing or unknown template, an unknown section, an undefined
+variable or a stray ``$`` is a :class:`PromptSetError` naming the file and line.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import string
+import tomllib
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from hrtml_core.errors import HrtmlError
+from hrtml_core.reasoning.requests import RESPONSE_MODELS, Context, RequestKind
+
+ROLES = ("system", "user", "assistant")
+_SECTION = re.compile(r"^\[(\w+)\]\s*$")
+
+TEMPLATE_NAMES: tuple[str, ...] = (
+    "generate_graph",
+    "classify_message",
+    "revise_graph_1",
+    "revise_graph_2",
+    "revise_graph_3",
+    "suggest",
+    "assign",
+    "judge_status",
+)
+"""Every template a prompt set must have."""
+
+VARIABLES: dict[str, str] = {
+    "schema": "the JSON schema of the answer (compact, from the request's response model)",
+    "kind": "the request kind (generate_graph, classify_message, ...)",
+    "layout": "the layout's name",
+    "tick": "the current tick",
+    "ticks_left": "ticks left in the trial",
+    "recipe": "the soup to cook now, with its points",
+    "positions": "the kitchen, one line per position: id, what it is, its cell, what is on it",
+    "picture": "the kitchen drawn as a grid, with the chefs",
+    "chefs": "both chefs' states, one line each",
+    "robot": "the robot's state: cell, facing, what it holds, its subtask",
+    "human": "the human's state: cell, facing, what they hold, their subtask",
+    "free": "the chefs waiting for a subtask (\"robot\", \"human\", \"robot and human\", \"nobody\")",
+    "graph": "the current subtask graph, one line per subtask, then the edge costs",
+    "open_subtasks": "the graph's lines for subtasks that may be assigned now "
+                     "(READY_TO_EXECUTE or EMERGENCY)",
+    "message": "the human's message",
+    "history": "the conversation so far, one line per message",
+    "query_type": "the message's query type (1 structure, 2 preference, 3 temporary), or empty",
+    "events": "what happened since the last judgement, one line per event",
+}
+"""The variables every template may use, from the request's `Context`."""
+
+
+class PromptSetError(HrtmlError):
+    """A prompt set that cannot be used; the message names each file (and line) at fault."""
+
+    def __init__(self, problems: list[str]) -> None:
+        self.problems = problems
+        super().__init__("bad prompt set: " + "; ".join(problems))
+
+
+def template_name(kind: RequestKind, query_type: int | None = None) -> str:
+    """The template used for a request of `kind` (revise picks one per query type)."""
+    if kind == RequestKind.REVISE:
+        return f"revise_graph_{query_type if query_type in (1, 2, 3) else 1}"
+    return kind.value
+
+
+@dataclass(frozen=True)
+class Template:
+    """One template file: its messages (role, text) in order."""
+
+    name: str
+    path: Path
+    messages: tuple[tuple[str, string.Template], ...]
+
+    @property
+    def identifiers(self) -> set[str]:
+        return {i for _, t in self.messages for i in t.get_identifiers()}
+
+
+@dataclass
+class PromptSet:
+    """A validated prompt set. `render(kind, context)` gives the chat messages of a request."""
+
+    name: str
+    path: Path
+    templates: dict[str, Template]
+    partials: dict[str, string.Template] = field(default_factory=dict)
+    description: str = ""
+
+    def template_for(self, kind: RequestKind, context: Context) -> Template:
+        return self.templates[template_name(kind, context.query_type)]
+
+    def variables(self, kind: RequestKind, context: Context) -> dict[str, str]:
+        """Every variable of `VARIABLES` and every partial, as text, for this request."""
+        values = context_variables(kind, context)
+        for name, partial in self.partials.items():
+            values[name] = partial.substitute(values).strip()
+        return values
+
+    def render(self, kind: RequestKind, context: Context) -> list[dict[str, str]]:
+        values = self.variables(kind, context)
+        return [{"role": role, "content": text.substitute(values).strip()}
+                for role, text in self.template_for(kind, context).messages]
+
+    def __call__(self, kind: RequestKind, context: Context) -> list[dict[str, str]]:
+        return self.render(kind, context)
+
+
+# ------------------------------------------------------------- loading ----
+
+def load_prompt_set(path: str | Path, name: str | None = None) -> PromptSet:
+    """Read and validate the prompt set in folder `path`; raises `PromptSetError`."""
+    root = Path(path)
+    if not root.is_dir():
+        raise PromptSetError([f"{root}: not a folder (a prompt set is a folder of .txt files)"])
+    problems: list[str] = []
+    description = ""
+    meta = root / "set.toml"
+    if meta.exists():
+        try:
+            description = str(tomllib.loads(meta.read_text(encoding="utf-8"))
+                              .get("description", ""))
+        except tomllib.TOMLDecodeError as exc:
+            problems.append(f"{meta}: {exc}")
+    partials: dict[str, string.Template] = {}
+    partial_files: dict[str, Path] = {}
+    templates: dict[str, Template] = {}
+    files = sorted(root.glob("*.txt"))
+    for f in files:
+        stem = f.stem
+        if stem.startswith("_"):
+            pname = stem[1:]
+            if not pname.isidentifier():
+                problems.append(f"{f}: a partial's name must be an identifier (got {pname!r})")
+                continue
+            if pname in VARIABLES:
+                problems.append(f"{f}: partial ${pname} would hide the variable of that name")
+                continue
+            text = f.read_text(encoding="utf-8")
+            problems += _check_text(f, text, set(VARIABLES), line_offset=0)
+            partials[pname] = string.Template(text)
+            partial_files[pname] = f
+        elif stem not in TEMPLATE_NAMES:
+            problems.append(f"{f}: unknown template {stem!r}; templates are "
+                            f"{', '.join(TEMPLATE_NAMES)} (partials start with '_')")
+    known = set(VARIABLES) | set(partials)
+    for tname in TEMPLATE_NAMES:
+        f = root / f"{tname}.txt"
+        if not f.exists():
+            problems.append(f"{f}: missing template {tname!r}")
+            continue
+        template, found = _parse_template(tname, f, known)
+        problems += found
+        if template is not None:
+            templates[tname] = template
+    if problems:
+        raise PromptSetError(problems)
+    return PromptSet(name=name or root.name, path=root, templates=templates, partials=partials,
+                     description=description)
+
+
+def _parse_template(name: str, path: Path, known: set[str]) -> tuple[Template | None, list[str]]:
+    problems: list[str] = []
+    text = path.read_text(encoding="utf-8")
+    sections: list[tuple[str, int, list[str]]] = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        m = _SECTION.match(line)
+        if m:
+            role = m.group(1)
+            if role not in ROLES:
+                problems.append(f"{path}:{lineno}: unknown section [{role}]; sections are "
+                                + ", ".join(f"[{r}]" for r in ROLES))
+            sections.append((role, lineno, []))
+        elif sections:
+            sections[-1][2].append(line)
+        elif line.strip() and not line.lstrip().startswith("#"):
+            problems.append(f"{path}:{lineno}: text before the first section "
+                            "(start with a [system] or [user] line)")
+    if not any(role == "user" for role, _, _ in sections):
+        problems.append(f"{path}: no [user] section")
+    messages = []
+    for role, lineno, lines in sections:
+        body = "\n".join(lines)
+        if not body.strip():
+            problems.append(f"{path}:{lineno}: the [{role}] section is empty")
+        problems += _check_text(path, body, known, line_offset=lineno)
+        messages.append((role, string.Template(body)))
+    if problems:
+        return None, problems
+    return Template(name=name, path=path, messages=tuple(messages)), []
+
+
+def _check_text(path: Path, text: str, known: set[str], line_offset: int) -> list[str]:
+    """Undefined variables and stray `$` in one piece of template text, with line numbers."""
+    problems = []
+    for m in string.Template.pattern.finditer(text):
+        lineno = text.count("\n", 0, m.start()) + 1 + line_offset
+        ident = m.group("named") or m.group("braced")
+        if m.group("invalid") is not None:
+            problems.append(f"{path}:{lineno}: stray '$' (write $$ for a dollar sign, "
+                            "$name or ${name} for a variable)")
+        elif ident is not None and ident not in known:
+            problems.append(f"{path}:{lineno}: undefined variable ${ident}; known: "
+                            + ", ".join(sorted(known)))
+    return problems
+
+
+# ----------------------------------------------------------- variables ----
+
+def compact_schema(model: type) -> str:
+    """A response model's JSON schema as one compact line, for prompts.
+
+    Titles, model docstrings and the discriminator mapping are dropped (the
+    prompts explain the models; the field descriptions stay). Backends that
+    constrain decoding use the full `model_json_schema()`, not this text.
+    """
+    return _compact_schema(model)
+
+
+@lru_cache(maxsize=None)
+def _compact_schema(model: type) -> str:
+    return json.dumps(_compact(model.model_json_schema()), separators=(",", ":"))
+
+
+def _compact(node: Any) -> Any:
+    if isinstance(node, dict):
+        is_model = "properties" in node or "enum" in node
+        return {k: _compact(v) for k, v in node.items()
+                if not (k == "title" and isinstance(v, str))
+                and not (k == "description" and is_model)
+                and k != "discriminator"}
+    if isinstance(node, list):
+        return [_compact(v) for v in node]
+    return node
+
+
+def _chef_line(chef: Any) -> str:
+    doing = f"working on subtask {chef.subtask}" if chef.subtask is not None else "no subtask"
+    return (f"at {tuple(chef.cell)} facing {chef.facing}, holding {chef.holding}, {doing}")
+
+
+def _lines(items: list[str], empty: str) -> str:
+    return "\n".join(items) if items else empty
+
+
+def context_variables(kind: RequestKind, context: Context) -> dict[str, str]:
+    """The text of every variable in `VARIABLES` for one request."""
+    k = context.kitchen
+    chefs = {c.role: _chef_line(c) for c in k.chefs}
+    graph_lines = context.graph.splitlines()
+    open_lines = [ln.strip() for ln in graph_lines
+                  if ln.strip().startswith("[") and (" READY_TO_EXECUTE" in ln
+                                                     or " EMERGENCY" in ln)]
+    free = " and ".join(context.free) if context.free else "nobody"
+    return {
+        "schema": compact_schema(RESPONSE_MODELS[kind]),
+        "kind": kind.value,
+        "layout": k.layout,
+        "tick": str(k.tick),
+        "ticks_left": str(k.ticks_left),
+        "recipe": k.recipe,
+        "positions": "\n".join(k.positions),
+        "picture": k.picture,
+        "chefs": "\n".join(f"{role}: {line}" for role, line in chefs.items()),
+        "robot": chefs.get("robot", "unknown"),
+        "human": chefs.get("human", "unknown"),
+        "free": free,
+        "graph": context.graph or "(no graph yet)",
+        "open_subtasks": _lines(open_lines, "(none)"),
+        "message": context.message,
+        "history": _lines(list(context.history), "(nothing said yet)"),
+        "query_type": "" if context.query_type is None else str(context.query_type),
+        "events": _lines(list(context.events), "(none)"),
+    }
+
+
+__all__ = [
+    "PromptSet",
+    "PromptSetError",
+    "TEMPLATE_NAMES",
+    "Template",
+    "VARIABLES",
+    "compact_schema",
+    "context_variables",
+    "load_prompt_set",
+    "template_name",
+]

@@ -1,0 +1,68 @@
+"""Sample requests: a layout's start state with the standard graph, one situation per kind.
+
+Used by ``hrtml prompts show``, ``hrtml llm check``, the LLM benchmark and the tests,
+so each of them looks at the same, realistic requests.
+"""
+
+from __future__ import annotations
+
+from hrtml_core.graph import SubtaskGraph, standard_subtasks
+from hrtml_core.graph.subtask import Status
+from hrtml_core.kitchen import Event, EventKind, Kitchen, load_layout
+from hrtml_core.kitchen.layout import Layout
+from hrtml_core.planning.costs import cost_table
+from hrtml_core.reasoning.requests import RequestKind, Situation
+
+SAMPLE_MESSAGES: dict[int, str] = {
+    1: "Put the onions on the counter between us and I will carry them to the pot.",
+    2: "I like doing the dishes, leave the dishes and serving to me.",
+    3: "Move out of my way, please.",
+}
+"""A human message per query type, used for classify and revise samples."""
+
+
+def base_situation(layout: str | Layout = "easy") -> Situation:
+    """The layout's start state, its first order and the standard graph; both chefs free."""
+    lay = load_layout(layout) if isinstance(layout, str) else layout
+    order = lay.orders[0]
+    costs = cost_table(lay)
+    graph = SubtaskGraph(standard_subtasks(lay, order), lay, order, costs=costs)
+    return Situation(layout=lay, state=Kitchen(lay).reset(), costs=costs, order=order,
+                     graph=graph, robot=lay.robot, free=("robot", "human"))
+
+
+def sample_situation(kind: RequestKind, layout: str | Layout = "easy",
+                     query_type: int = 1) -> Situation:
+    """A plausible situation for a request of `kind` on `layout`.
+
+    Classify and revise carry the sample message of `query_type`; judge comes
+    right after the robot picked an onion for the subtask it was assigned.
+    """
+    s = base_situation(layout)
+    if kind == RequestKind.GENERATE_GRAPH:
+        s.graph = None
+    elif kind in (RequestKind.CLASSIFY, RequestKind.REVISE):
+        s.message = SAMPLE_MESSAGES.get(query_type, SAMPLE_MESSAGES[1])
+        s.history = [f"human: {s.message}"]
+        s.query_type = query_type if kind == RequestKind.REVISE else None
+    elif kind == RequestKind.JUDGE:
+        _robot_picked_an_onion(s)
+    return s
+
+
+def _robot_picked_an_onion(s: Situation) -> None:
+    graph = s.graph
+    assert graph is not None
+    get_onion = next(t for t in graph.ready() if t.item == "onion")
+    graph.update(get_onion.id, status=Status.EXECUTING, assignee="robot")
+    s.assigned = {"robot": get_onion.id, "human": None}
+    s.free = ("human",)
+    chefs = list(s.state.chefs)
+    s.previous = s.state
+    chefs[s.robot] = chefs[s.robot]._replace(held="onion")
+    s.state = s.state._replace(chefs=tuple(chefs))
+    dispenser = min(get_onion.targets)
+    s.events = [Event(s.state.timestep, EventKind.PICKED, s.robot, dispenser, "onion")]
+
+
+__all__ = ["SAMPLE_MESSAGES", "base_situation", "sample_situation"]

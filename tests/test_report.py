@@ -1,0 +1,153 @@
+"""`hrtml report`: PNG plots, trials.csv and README.txt from any store."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from hrtml_core import evaluation as ev
+from hrtml_core.cli import make_app
+from hrtml_core.report import ReportError, write_report
+from hrtml_core.store import MessageRow, ModeSwitchRow, Store, TickRecord, TrialInfo
+
+runner = CliRunner()
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def eval_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The tests' small eval (easy, passive and superactive, 2 sim participants, 10 s)."""
+    db = tmp_path_factory.mktemp("report") / "eval.db"
+    people = ev.participants(2, "sim", seed=0)
+    plan = ev.plan_trials(["easy"], ["passive", "superactive"], people, seconds=10)
+    run = ev.run_eval(plan, db, workers=2)
+    assert run.ran == 4 and not run.failed
+    return db
+
+
+def _people_db(path: Path) -> Path:
+    """A store as a study with people would leave it: human 'browser', an adaptive trial."""
+    with Store(path) as store:
+        for mode, score in (("passive", 53), ("adaptive", 106), ("adaptive", 0)):
+            trial = store.start_trial(TrialInfo(
+                layout="medium", mode=mode, backend="rules", planner="greedy-dfs",
+                human="browser", seed=1, seconds=5, ticks_planned=20, participant="P07",
+                extra={"tick_seconds": 0.25}))
+            for tick in range(20):
+                switch = ([ModeSwitchRow(from_mode="passive", to_mode="superactive")]
+                          if mode == "adaptive" and tick == 8 else [])
+                say = [MessageRow(sender="robot", kind="reply", text="ok")] if tick == 3 else []
+                store.record_tick(trial, TickRecord(tick=tick, robot_action="stay",
+                                                    human_action="stay", score=score,
+                                                    mode_switches=switch, messages=say))
+            store.finish_trial(trial, score, score // 53)
+        store.start_trial(TrialInfo(layout="medium", mode="passive", backend="rules",
+                                    planner="greedy-dfs", human="browser", seed=2,
+                                    seconds=5, ticks_planned=20))  # unfinished: left out
+    return path
+
+
+def _is_png(path: Path) -> bool:
+    return path.read_bytes()[:8] == PNG_MAGIC and path.stat().st_size > 8_000
+
+
+def test_report_of_an_eval_writes_pngs_csv_and_readme(eval_db, tmp_path):
+    out = tmp_path / "out"
+    result = runner.invoke(make_app(), ["report", str(eval_db), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert str(out) in result.stdout and "simulated" in result.stdout
+    for name in ("scores.png", "messages.png", "reading_time.png"):
+        assert _is_png(out / name), name
+    with (out / "trials.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == list(ev.CSV_COLUMNS)
+    with Store(eval_db) as store:
+        trials = store.trials()
+        assert sorted(int(r["id"]) for r in rows) == [t.id for t in trials]
+        by_id = {int(r["id"]): r for r in rows}
+        for t in trials:
+            row = by_id[t.id]
+            assert (row["layout"], row["mode"], row["participant"]) == (
+                t.layout, t.mode, t.participant)
+            assert int(row["score"]) == t.score and int(row["soups"]) == t.soups
+            robot = sum(m.sender == "robot" for m in store.messages(t.id))
+            assert int(row["robot_messages"]) == robot
+            assert row["reading_ticks"] != ""  # the eval recorded it
+    readme = (out / "README.txt").read_text()
+    assert "SIMULATIONS" in readme and "models: sim" in readme
+
+
+def test_report_of_people_with_mode_switches(tmp_path):
+    db = _people_db(tmp_path / "study.db")
+    report = write_report(db, tmp_path / "rep")
+    names = {f.name for f in report.files}
+    assert {"scores.png", "messages.png", "adaptive_timeline.png", "trials.csv",
+            "README.txt"} <= names
+    assert "reading_time.png" not in names  # people do not report reading time
+    assert any("reading" in n for n in report.notes)
+    assert _is_png(tmp_path / "rep" / "adaptive_timeline.png")
+    assert report.trials == 3 and report.source == "people (human: browser)"
+    readme = (tmp_path / "rep" / "README.txt").read_text()
+    assert "played by people" in readme and "SIMULATIONS" not in readme
+    with (tmp_path / "rep" / "trials.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 3 and {r["reading_ticks"] for r in rows} == {""}
+    assert [r["robot_messages"] for r in rows] == ["1", "1", "1"]
+    metrics = {m.id: m for m in ev.trial_metrics(db)}
+    assert metrics[2].timeline == [(0, 8, "passive"), (8, 20, "superactive")]
+
+
+def test_no_mode_switches_skips_the_timeline_with_a_note(eval_db, tmp_path):
+    result = runner.invoke(make_app(), ["report", str(eval_db), "--out", str(tmp_path)])
+    assert result.exit_code == 0
+    assert not (tmp_path / "adaptive_timeline.png").exists()
+    assert "note: no trial switched feedback mode" in result.stdout
+    assert "adaptive_timeline.png not written" in (tmp_path / "README.txt").read_text()
+
+
+@pytest.mark.parametrize("make", [
+    lambda d: d / "missing.db",
+    lambda d: (d / "text.db").write_text("not a database at all, no sir\n" * 40) and d / "text.db",
+    lambda d: d,
+])
+def test_bad_store_is_a_one_line_error_exit_2(tmp_path, make):
+    path = make(tmp_path)
+    result = runner.invoke(make_app(), ["report", str(path), "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith("error: ") and result.stderr.count("\n") == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_store_via_the_console_script(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "hrtml_core.cli", "report",
+                           str(tmp_path / "nope.db")], check=False, capture_output=True,
+                          text=True,
+                          timeout=60)
+    assert done.returncode == 2
+    assert done.stderr.startswith("error: no store at") and done.stderr.count("\n") == 1
+
+
+def test_empty_store_is_an_error(tmp_path):
+    Store(tmp_path / "empty.db").close()
+    with pytest.raises(ReportError, match="no finished trials"):
+        write_report(tmp_path / "empty.db")
+
+
+def test_missing_matplotlib_names_the_extra(eval_db, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
+    with pytest.raises(ReportError, match=r"pip install 'hrtml\[report\]'"):
+        write_report(eval_db, tmp_path)
+
+
+def test_help_does_not_import_matplotlib():
+    code = ("import sys; from hrtml_core.cli import make_app; make_app(); "
+            "print('matplotlib' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True,
+                          text=True,
+                          timeout=60)
+    assert done.stdout.strip() == "False"
