@@ -21,9 +21,11 @@ STRAY_WAIT = 6
 class RobotAgent:
     """Executes the robot's subtask; puts a stray item down when it has nothing to do."""
 
-    def __init__(self, layout: Layout, planner: Planner, chef: int, seed: int = 0) -> None:
+    def __init__(self, layout: Layout, planner: Planner, chef: int, seed: int = 0,
+                 role: str | None = None) -> None:
         self.layout = layout
         self.chef = chef
+        self.role = role or ("robot" if chef == layout.robot else "human")
         self.executor = RobotExecutor(layout, planner, chef, seed=seed)
         self._subtask: int | None = None
         self._holding_idle = 0
@@ -51,12 +53,15 @@ class RobotAgent:
             return None
         self._holding_idle += 1
         if graph is not None:
-            wanted_now = any(feasible(s, held, self.layout) for s in graph.subtasks
+            # Only work this chef may do counts: not what the other one prefers or does.
+            mine = [s for s in graph.subtasks if s.preferred in (None, self.role)
+                    and s.assignee in (None, self.role)]
+            wanted_now = any(feasible(s, held, self.layout) for s in mine
                              if s.status in OPEN_STATUSES)
-            wanted_later = any(feasible(s, held, self.layout) for s in graph.subtasks
+            wanted_later = any(feasible(s, held, self.layout) for s in mine
                                if s.status.value == "NOT_READY")
             hands_needed = any(s.status in OPEN_STATUSES and s.assignee is None
-                               and feasible(s, None, self.layout) for s in graph.subtasks)
+                               and feasible(s, None, self.layout) for s in mine)
             if wanted_now or (wanted_later and not (
                     hands_needed and self._holding_idle > STRAY_WAIT)):
                 return None

@@ -28,8 +28,8 @@ from hrtml_core.reasoning.requests import (
 
 _YES = re.compile(r"^\s*(y|yes|yeah|yep|yup|ok|okay|k|sure|sounds good|good idea|do it|"
                   r"agreed|fine|alright|all right|let'?s do it|go ahead)\b", re.I)
-_NO = re.compile(r"^\s*(n|no|nope|nah|not now|no thanks|don'?t|skip|never mind|nevermind)\b",
-                 re.I)
+_NO = re.compile(r"^\s*(n|no|nope|nah|not now|no thanks|don'?t|skip|never ?mind|forget it)"
+                 r"\s*[.!]*\s*$", re.I)
 
 
 @dataclass
@@ -190,6 +190,9 @@ class Coordinator:
             if _NO.match(text):
                 return Reply("Okay, we keep the plan as it is.", "ack")
         message = text
+        if self.pending_question is not None and _NO.match(text):
+            self.pending_question = None
+            return Reply("Okay, never mind.", "ack")
         if self.pending_question is not None:
             situation.history = [*situation.history, f"human: {self.pending_question}",
                                  "robot: (asked to clarify)"]

@@ -155,6 +155,9 @@ class Session:
         self._started = time.perf_counter()
         self._next_wall = 0.0
         self._new_human_assignment = False
+        ready = getattr(self.backend, "check_ready", None)
+        if callable(ready):
+            ready()  # a missing key or extra is a clear error before the game starts
         self._start()
 
     # ------------------------------------------------------------- set-up --
@@ -169,7 +172,8 @@ class Session:
             from hrtml_core.store import TrialInfo
 
             self.trial_id = self.store.start_trial(TrialInfo(
-                layout=self.layout.name, mode=self.config.mode, backend=self.config.backend,
+                layout=self.layout.name, mode=self.config.mode,
+                backend=getattr(self.backend, "name", self.config.backend),
                 planner=self.config.planner, human=self.config.human, seed=self.config.seed,
                 seconds=self.seconds, ticks_planned=self.ticks_total,
                 participant=self.config.participant,
@@ -304,7 +308,8 @@ class Session:
         if self.manager.assigned["human"] is None or self.suggested is None or \
                 self.manager.assigned["human"] != self.suggested.id:
             self.shown_instruction = None  # done, or taken back
-        if self.instruction and self.mode.shows_instruction(view):
+        if self.instruction and self.mode.shows_instruction(view) and \
+                self.instruction != self.shown_instruction:
             self._say("instruction", self.instruction)
             self.shown_instruction = self.instruction
             self._shown_for = self.suggested.id if self.suggested is not None else None
@@ -455,7 +460,7 @@ class Session:
                            tokens_in=c.tokens_in, tokens_out=c.tokens_out,
                            outcome="fallback" if c.fallback else c.outcome,
                            fallback=c.fallback, attempts=c.attempts, error=c.error or None,
-                           request=c.request_json, response=c.response_json)
+                           request_json=c.request_json, response_json=c.response_json)
                    for c in collected.calls],
             mode_switches=[ModeSwitchRow(from_mode=s.from_mode, to_mode=s.to_mode,
                                          reason=s.reason) for s in collected.switches],

@@ -113,9 +113,9 @@ class Reasoner:
                 break
             try:
                 completion = self._complete(request, remaining)
-            except concurrent.futures.TimeoutError:
+            except concurrent.futures.TimeoutError as exc:  # the deadline, or the backend's own
                 outcome = "timeout"
-                errors.append(f"no answer within {self.deadlines[kind]:g} s")
+                errors.append(str(exc) or f"no answer within {self.deadlines[kind]:g} s")
                 break
             except Exception as exc:  # a backend bug must not crash the game
                 outcome = "error"
