@@ -1,7 +1,7 @@
 """Evaluation figures: the default `hrtml eval` design, timed end to end.
 
     python bench/eval_bench.py [--workers 2,1] [--contexts fork,spawn] [--participants 16]
-                               [--store-ab] [--dir /tmp] [--json out.json]
+                               [--repeats 1] [--store-ab] [--dir /tmp] [--json out.json]
 
 The default design is 5 feedback modes x 3 layouts x 16 simulated
 participants (`--humans sim`) = 240 trials of 60 s (240 ticks each), rules
@@ -23,6 +23,7 @@ import argparse
 import json
 import os
 import resource
+import statistics
 import sys
 import tempfile
 import time
@@ -59,6 +60,7 @@ def _cpu_seconds() -> float:
 
 def _one(args: argparse.Namespace, workers: int, context: str, direct: bool,
          folder: Path) -> dict[str, Any]:
+    folder.mkdir(exist_ok=True)
     db = folder / f"eval-{workers}-{context}-{'direct' if direct else 'buffered'}.db"
     saved = ev._EvalStore
     if direct:
@@ -91,6 +93,9 @@ def main() -> None:
     parser.add_argument("--modes", default=",".join(ev.DEFAULT_MODES))
     parser.add_argument("--humans", default="sim")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=1,
+                        help="run the configurations this many times, interleaved; the "
+                             "median is reported (a shared machine is noisy)")
     parser.add_argument("--store-ab", action="store_true",
                         help="also time unbuffered tick writes (first worker count, fork)")
     parser.add_argument("--dir", default=None, help="where the temporary stores go")
@@ -108,16 +113,27 @@ def main() -> None:
         configs += [(w, contexts[0], False) for w in workers[1:]]
         if args.store_ab:
             configs.append((workers[0], "fork", True))
-        for w, c, direct in configs:
-            if w == 1 and c != contexts[0]:
-                continue
-            result = _one(args, w, c, direct, folder)
-            runs.append(result)
-            print(f"workers={w} context={c:<5} store={result['store']:<8} "
-                  f"{result['trials']} trials in {result['seconds']:6.2f} s = "
-                  f"{result['trials_per_s']:6.2f} trials/s  (CPU {result['cpu_seconds']:.1f} s, "
-                  f"load before {result['load_before']:.1f} on {os.cpu_count()} CPUs)",
-                  flush=True)
+        configs = [c for c in configs if not (c[0] == 1 and c[1] != contexts[0])]
+        for repeat in range(args.repeats):
+            for w, c, direct in configs:
+                result = _one(args, w, c, direct, folder / str(repeat))
+                result["repeat"] = repeat
+                runs.append(result)
+                print(f"workers={w} context={c:<5} store={result['store']:<8} "
+                      f"{result['trials']} trials in {result['seconds']:6.2f} s = "
+                      f"{result['trials_per_s']:6.2f} trials/s  (CPU "
+                      f"{result['cpu_seconds']:.1f} s, load before "
+                      f"{result['load_before']:.1f} on {os.cpu_count()} CPUs)", flush=True)
+        if args.repeats > 1:
+            print("\nmedian of", args.repeats, "runs:")
+            for w, c, direct in configs:
+                mine = [r for r in runs if (r["workers"], r["context"], r["store"]) ==
+                        (w, c, "direct" if direct else "buffered")]
+                wall = statistics.median(r["seconds"] for r in mine)
+                cpu = statistics.median(r["cpu_seconds"] for r in mine)
+                print(f"workers={w} context={c:<5} store={'direct' if direct else 'buffered':<8} "
+                      f"{wall:6.2f} s = {mine[0]['trials'] / wall:6.2f} trials/s  "
+                      f"(CPU {cpu:.1f} s; fastest {min(r['seconds'] for r in mine):.2f} s)")
         first = runs[0]
         rows = ev.summarize(ev.trial_metrics(first["db"], first["trial_ids"]))
     print()

@@ -28,23 +28,25 @@ def _names(text: str | None, default: tuple[str, ...]) -> list[str]:
 
 def eval_command(
     layouts: Annotated[str | None, typer.Option(
-        "--layouts", help="Comma-separated layouts. [default: easy,medium,hard]")] = None,
+        "--layouts", help="Comma-separated layouts. (default: easy,medium,hard)")] = None,
     modes: Annotated[str | None, typer.Option(
         "--modes", help="Comma-separated feedback modes. "
-        "[default: inactive,passive,active,superactive,adaptive]")] = None,
+        "(default: inactive,passive,active,superactive,adaptive; unregistered ones "
+        "skipped)")] = None,
     humans: Annotated[str, typer.Option(
         "--humans", help="sim: a sampled population; or one human model for everyone "
         "(greedy, follower) with per-participant seeds.")] = "sim",
     participants: Annotated[int, typer.Option(
         "--participants", help="Simulated participants.", min=1)] = 16,
     seconds: Annotated[float | None, typer.Option(
-        "--seconds", help="Trial length in seconds. [default: each layout's own]")] = None,
+        "--seconds", help="Trial length in seconds. (default: each layout's own)")] = None,
     llm: Annotated[str, typer.Option("--llm", help="Reasoning backend.")] = "rules",
     planner: Annotated[str, typer.Option("--planner", help="Path planner.")] = "greedy-dfs",
     seed: Annotated[int, typer.Option(
         "--seed", help="Seeds the population, the trial orders and the trials.")] = 0,
     workers: Annotated[int | None, typer.Option(
-        "--workers", help="Worker processes. [default: the number of CPUs]", min=1)] = None,
+        "--workers", help="Worker processes; 1 runs in this process. "
+        "(default: the number of CPUs)", min=1)] = None,
     db: Annotated[Path, typer.Option(
         "--db", help="The SQLite store; rerun with the same one to resume.")]
     = Path("hrtml-eval.db"),
@@ -180,14 +182,14 @@ def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
 def report_command(
     db: Annotated[Path, typer.Argument(help="An hrtml store (from eval, play or a study).")],
     out: Annotated[Path | None, typer.Option(
-        "--out", "-o", help="Output folder. [default: <db name>-report next to the db]")]
+        "--out", "-o", help="Output folder. (default: <db name>-report next to the db)")]
     = None,
 ) -> None:
-    """Write plots (PNG), trials.csv and README.txt from a store's finished trials.
+    r"""Write plots (PNG), trials.csv and README.txt from a store's finished trials.
 
     Score box plots per layout by feedback mode (the paper's figure), robot
     messages and reading time by mode, and the adaptive mode's timeline.
-    Needs matplotlib: pip install 'hrtml[report]'.
+    Needs matplotlib: pip install 'hrtml\[report]'.
     """
     from hrtml_core.errors import HrtmlError
     from hrtml_core.report import write_report

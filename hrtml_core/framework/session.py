@@ -155,6 +155,8 @@ class Session:
         self._started = time.perf_counter()
         self._next_wall = 0.0
         self._new_human_assignment = False
+        self.lateness_ms: list[float] = []
+        """Per tick, how late it started against the wall-clock schedule (wall clock only)."""
         ready = getattr(self.backend, "check_ready", None)
         if callable(ready):
             ready()  # a missing key or extra is a clear error before the game starts
@@ -479,6 +481,9 @@ class Session:
                     delay = self._next_wall - time.perf_counter()
                     if delay > 0:
                         time.sleep(delay)
+                    # How late this tick starts against the schedule (the loop must not wait).
+                    self.lateness_ms.append(max(0.0, time.perf_counter() - self._next_wall)
+                                            * 1000)
         except HrtmlError:
             self._finish("aborted")
             raise

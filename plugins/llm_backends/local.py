@@ -34,9 +34,12 @@ MAX_TOKENS: dict[RequestKind, int] = {
     RequestKind.REVISE: 400,
     RequestKind.SUGGEST: 400,
     RequestKind.ASSIGN: 80,
-    RequestKind.JUDGE: 60,
+    RequestKind.JUDGE: 100,
 }
 """Tokens an answer may take, per kind: the grammar bounds the shape, not string lengths."""
+
+RETRY_PREFIX = "That answer was refused"
+"""How the Reasoner's retry message starts (hrtml_core.reasoning.caller._retry_messages)."""
 
 DEFAULT_THREADS = 2
 DEFAULT_N_CTX = 4096
@@ -140,7 +143,8 @@ class LocalBackend:
     def __init__(self, model_path: str | Path | None = None, threads: int = DEFAULT_THREADS,
                  n_ctx: int = DEFAULT_N_CTX, max_tokens: dict[RequestKind, int] | None = None,
                  temperature: float = 0.0, time_limits: dict[RequestKind, float] | None = None,
-                 flash_attn: bool = True) -> None:
+                 flash_attn: bool = True, repeat_penalty: float = 1.1,
+                 retry_temperature: float = 0.7) -> None:
         if not llama_available():
             raise LocalModelError("the local backend needs llama-cpp-python, which is not "
                                   f"installed; install the extra: {EXTRA_HINT}")
@@ -161,6 +165,8 @@ class LocalBackend:
         self.flash_attn = flash_attn
         self.max_tokens = {**MAX_TOKENS, **(max_tokens or {})}
         self.temperature = temperature
+        self.retry_temperature = retry_temperature
+        self.repeat_penalty = repeat_penalty
         self.time_limits = {**DEFAULT_DEADLINES, **(time_limits or {})}
         self.name = f"local:{self.model_path.stem}"
 
@@ -177,11 +183,18 @@ class LocalBackend:
             messages = default_prompt_set().render(request.kind, request.context)
         schema = request.response_model.model_json_schema()
         limit = self.time_limits.get(request.kind, 60.0)
+        # A retry (the Reasoner appended the refused answer and the problems) is sampled
+        # at a higher temperature: greedy decoding would give the same answer again.
+        retry = sum(1 for m in messages if m.get("role") == "user"
+                    and m.get("content", "").startswith(RETRY_PREFIX))
+        temperature = self.retry_temperature if retry else self.temperature
         with lock:
-            return self._generate(model, request.kind, messages, schema, limit)
+            return self._generate(model, request.kind, messages, schema, limit, temperature,
+                                  seed=retry)
 
     def _generate(self, model: Any, kind: RequestKind, messages: list[dict[str, str]],
-                  schema: dict[str, Any], limit: float) -> Completion:
+                  schema: dict[str, Any], limit: float, temperature: float,
+                  seed: int = 0) -> Completion:
         # Streamed, so that a generation the Reasoner has given up on (past the kind's
         # deadline it has fallen back already) stops instead of holding the model.
         # The logits processor sees every sampling step: its first call gets the whole
@@ -201,8 +214,9 @@ class LocalBackend:
             messages=messages,
             response_format={"type": "json_object", "schema": schema},
             max_tokens=self.max_tokens.get(kind, 256),
-            temperature=self.temperature,
-            seed=0,
+            temperature=temperature,
+            repeat_penalty=self.repeat_penalty,
+            seed=seed,
             stream=True,
             logits_processor=_processors(watch),
         )
