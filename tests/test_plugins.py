@@ -314,3 +314,16 @@ def test_nothing_is_loaded_at_import_time() -> None:
     done = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True,
                           text=True)
     assert done.returncode == 0, done.stderr
+
+
+def test_third_party_feedback_mode_runs_a_session(pm: plugins.HrtmlPluginManager) -> None:
+    from hrtml_core.framework.humans import ScriptedHuman
+    from hrtml_core.framework.session import Session, SessionConfig
+
+    assert "example-quiet" in registry("feedback_mode", pm).names()
+    human = ScriptedHuman(messages={2: "I will get the onions"})
+    session = Session(SessionConfig(layout="easy", mode="example-quiet", seconds=10), human,
+                      pm=pm)
+    summary = session.run()
+    assert summary.status == "finished" and summary.ticks == 40
+    assert [m.kind for m in human.heard] == ["reply"]  # it answered, and said nothing else

@@ -35,7 +35,7 @@ def task_complexity(layout: Layout) -> float:
 
 
 @dataclass
-class _Rate:
+class Rate:
     """A running mean with a prior worth `weight` observations."""
 
     prior: float
@@ -54,9 +54,9 @@ class _Rate:
 
 @dataclass
 class HumanCapability:
-    efficiency: _Rate = field(default_factory=lambda: _Rate(0.6))
-    active: _Rate = field(default_factory=lambda: _Rate(0.7, weight=20))
-    compliance: _Rate = field(default_factory=lambda: _Rate(0.6))
+    efficiency: Rate = field(default_factory=lambda: Rate(0.6))
+    active: Rate = field(default_factory=lambda: Rate(0.7, weight=20))
+    compliance: Rate = field(default_factory=lambda: Rate(0.6))
 
     def finished(self, planned: int, took: int) -> None:
         self.efficiency.add(min(1.0, (planned + 1) / (took + 1)))
@@ -76,9 +76,9 @@ class HumanCapability:
 
 @dataclass
 class LLMCapability:
-    validity: _Rate = field(default_factory=lambda: _Rate(0.8))
-    speed: _Rate = field(default_factory=lambda: _Rate(0.8))
-    acceptance: _Rate = field(default_factory=lambda: _Rate(0.5))
+    validity: Rate = field(default_factory=lambda: Rate(0.8))
+    speed: Rate = field(default_factory=lambda: Rate(0.8))
+    acceptance: Rate = field(default_factory=lambda: Rate(0.5))
 
     def call(self, fallback: bool, latency_ms: float, tick_seconds: float) -> None:
         self.validity.add(0.0 if fallback else 1.0)

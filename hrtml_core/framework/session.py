@@ -24,7 +24,12 @@ from pydantic import BaseModel, Field
 from hrtml_core.errors import HrtmlError
 from hrtml_core.framework.agent import RobotAgent
 from hrtml_core.framework.calls import CallRunner
-from hrtml_core.framework.capability import HumanCapability, LLMCapability, task_complexity
+from hrtml_core.framework.capability import (
+    HumanCapability,
+    LLMCapability,
+    Rate,
+    task_complexity,
+)
 from hrtml_core.framework.coordinator import Coordinator, Reply
 from hrtml_core.framework.feedback import ModeView
 from hrtml_core.framework.humans import HumanSource, HumanView, RobotMessage
@@ -40,6 +45,9 @@ from hrtml_core.plugins import HrtmlPluginManager, registry
 from hrtml_core.reasoning.caller import CallRecord, CallResult, Reasoner
 from hrtml_core.reasoning.requests import RequestKind, Situation
 from hrtml_core.reasoning.select import renderer_for, resolve_backend
+
+READING_WINDOW = 3
+"""Ticks after a robot message in which standing still is put down to reading it."""
 
 MAX_QUESTION_WAIT = 200
 """Polls of a simulated human for an answer before the question is dropped."""
@@ -128,6 +136,9 @@ class Session:
         self.human_capability = HumanCapability()
         self.llm_capability = LLMCapability()
         self.mode_ticks: dict[str, int] = {}
+        self.interruption = Rate(0.2, weight=8)
+        """Share of post-message ticks the human stood still: what the robot's talk costs."""
+        self._last_message_tick = -10**6
         self._shown_for: int | None = None
         self.coordinator = Coordinator(self.reasoner, record=self._tick_call,
                                        on_suggestion=self.llm_capability.suggestion)
@@ -207,7 +218,8 @@ class Session:
                         new_human_assignment=self._new_human_assignment,
                         human_messages=self.human_messages, robot_messages=self.robot_messages,
                         stats={"task": self.task, "human": self.human_capability.value,
-                               "llm": self.llm_capability.value})
+                               "llm": self.llm_capability.value,
+                               "interruption": round(self.interruption.value, 4)})
 
     def human_view(self) -> HumanView:
         return HumanView(layout=self.layout, state=self.state, chef=1 - self.robot,
@@ -221,6 +233,7 @@ class Session:
     def _say(self, kind: str, text: str, awaiting: bool = False) -> None:
         msg = RobotMessage(tick=self.state.timestep, kind=kind, text=text, awaiting=awaiting)
         self.robot_messages += 1
+        self._last_message_tick = self.state.timestep
         self.dialogue.append(msg)
         self._tick.messages.append(("robot", kind, text))
         self.human.hear(msg)
@@ -351,8 +364,17 @@ class Session:
 
     def _rate_human(self, graph, had_subtask: bool, action: str, task: int | None,
                     planned: int) -> None:
-        """Feed the human-capability estimate from this tick's status changes."""
-        self.human_capability.tick(had_subtask, action == "stay")
+        """Feed the estimates: the human's capability, and what the robot's talk costs it.
+
+        Standing still just after a robot message is the message's cost (reading),
+        not the human's lack of skill, so it counts toward the interruption estimate.
+        """
+        still = action == "stay"
+        after_message = self.state.timestep - 1 - self._last_message_tick <= READING_WINDOW
+        if after_message and self.robot_messages:
+            self.interruption.add(1.0 if still else 0.0)
+        else:
+            self.human_capability.tick(had_subtask, still)
         for change in self.changes:
             if change.chef != "human" or change.new != "SUCCESS":
                 continue

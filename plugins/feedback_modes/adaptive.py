@@ -9,7 +9,11 @@ C_l the LLM's (estimates: hrtml_core.framework.capability):
     C_h > T, C_l > T  -> active              (peers, at a comfortable pace)
 
 "Passive to active" is resolved by how far the LLM falls short: active when
-C_l is within `margin` of T, passive below that. Hysteresis: a comparison
+C_l is within `margin` of T, passive below that. hrtml adds the paper's other
+finding, that talk costs the human effort: when the human stands still after
+most robot messages (the session's interruption estimate above
+`interruption_limit`), the level steps down one (superactive -> active ->
+passive). Hysteresis: a comparison
 only flips when an estimate crosses T by more than `margin`; a new target
 must hold for `settle_seconds` and the last switch be `dwell_seconds` old.
 Every switch is returned with the estimates that caused it.
@@ -30,7 +34,10 @@ class AdaptiveMode:
     name = "adaptive"
 
     def __init__(self, every_seconds: float = 20.0, margin: float = 0.05,
-                 settle_seconds: float = 4.0, dwell_seconds: float = 10.0) -> None:
+                 settle_seconds: float = 4.0, dwell_seconds: float = 10.0,
+                 interruption_limit: float = 0.5) -> None:
+        self.interruption_limit = interruption_limit
+        self._costly = False
         self.every_seconds = every_seconds
         self.margin = margin
         self.settle_seconds = settle_seconds
@@ -70,22 +77,28 @@ class AdaptiveMode:
             return value > threshold - self.margin
         return value > threshold + self.margin
 
-    def target(self, task: float, human: float, llm: float) -> str:
+    def target(self, task: float, human: float, llm: float, interruption: float = 0.0) -> str:
         self._human_above = self._above(self._human_above, human, task)
         self._llm_above = self._above(self._llm_above, llm, task)
         if not self._human_above and self._llm_above:
-            return "superactive"
-        if self._human_above and self._llm_above:
-            return "active"
-        return "active" if llm >= task - self.margin else "passive"
+            goal = "superactive"
+        elif self._human_above and self._llm_above:
+            goal = "active"
+        else:
+            goal = "active" if llm >= task - self.margin else "passive"
+        self._costly = self._above(self._costly, interruption, self.interruption_limit)
+        if self._costly:
+            goal = {"superactive": "active", "active": "passive"}.get(goal, goal)
+        return goal
 
     def observe(self, view: ModeView) -> ModeSwitch | None:
         stats = view.stats or {}
         if not {"task", "human", "llm"} <= stats.keys():
             return None
-        goal = self.target(stats["task"], stats["human"], stats["llm"])
+        interruption = stats.get("interruption", 0.0)
+        goal = self.target(stats["task"], stats["human"], stats["llm"], interruption)
         reason = {"task": stats["task"], "human": stats["human"], "llm": stats["llm"],
-                  "tick": view.tick}
+                  "interruption": interruption, "tick": view.tick}
         if self._current is None:
             self._current = goal
             self._switched_at = view.tick

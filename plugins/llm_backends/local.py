@@ -175,6 +175,7 @@ class LocalBackend:
         return get_model(self.model_path, self.n_ctx, self.threads, self.flash_attn)[0]
 
     def complete(self, request: Request) -> Completion:
+        entered = time.perf_counter()
         model, lock = get_model(self.model_path, self.n_ctx, self.threads, self.flash_attn)
         messages = request.messages
         if not messages:  # used outside a Reasoner with a renderer: use the default set
@@ -189,11 +190,11 @@ class LocalBackend:
                     and m.get("content", "").startswith(RETRY_PREFIX))
         temperature = self.retry_temperature if retry else self.temperature
         with lock:
-            return self._generate(model, request.kind, messages, schema, limit, temperature,
-                                  seed=retry)
+            return self._generate(model, request.kind, messages, schema, entered + limit,
+                                  temperature, seed=retry)
 
     def _generate(self, model: Any, kind: RequestKind, messages: list[dict[str, str]],
-                  schema: dict[str, Any], limit: float, temperature: float,
+                  schema: dict[str, Any], give_up: float, temperature: float,
                   seed: int = 0) -> Completion:
         # Streamed, so that a generation the Reasoner has given up on (past the kind's
         # deadline it has fallen back already) stops instead of holding the model.
@@ -207,7 +208,6 @@ class LocalBackend:
             seen["calls"] += 1
             return scores
 
-        give_up = time.perf_counter() + limit
         parts: list[str] = []
         finish = None
         stream = model.create_chat_completion(
@@ -228,7 +228,7 @@ class LocalBackend:
                     parts.append(piece)
                 finish = choice.get("finish_reason") or finish
                 if time.perf_counter() > give_up:
-                    raise LocalModelError(f"{kind.value}: generation stopped after {limit:g} s "
+                    raise LocalModelError(f"{kind.value}: generation stopped at the deadline "
                                           f"({seen['calls']} tokens)")
         finally:
             stream.close()

@@ -1,4 +1,4 @@
-"""Example hrtml plugin: one planner and one CLI command, registered through hooks."""
+"""Example hrtml plugin: a planner, a feedback mode and a CLI command, registered through hooks."""
 
 from __future__ import annotations
 
@@ -41,6 +41,37 @@ class StraightPlanner:
 @hookimpl
 def register_planners(register: Register) -> None:
     register(StraightPlanner.name, StraightPlanner)
+
+
+class QuietMode:
+    """A feedback mode following ``hrtml_core.framework.feedback.FeedbackMode``.
+
+    The human may chat and the robot answers, but it never starts a conversation
+    and never shows instructions: passive, written by a third party.
+    """
+
+    name = "example-quiet"
+    every_seconds = 20.0
+
+    def current(self) -> str:
+        return self.name
+
+    def human_can_chat(self) -> bool:
+        return True
+
+    def wants_suggestion(self, view: Any) -> bool:
+        return False
+
+    def shows_instruction(self, view: Any) -> bool:
+        return False
+
+    def observe(self, view: Any) -> None:
+        return None
+
+
+@hookimpl
+def register_feedback_modes(register: Register) -> None:
+    register(QuietMode.name, QuietMode)
 
 
 @hookimpl
