@@ -34,12 +34,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hrtml_core.plugins import registry  # noqa: E402
-from hrtml_core.reasoning.caller import Reasoner  # noqa: E402
-from hrtml_core.reasoning.requests import RequestKind  # noqa: E402
-from hrtml_core.reasoning.select import describe_choice, resolve_backend  # noqa: E402
-from hrtml_prompts import make_renderer  # noqa: E402
-from hrtml_prompts.samples import sample_situation  # noqa: E402
+from hrtml_prompts import make_renderer
+from hrtml_prompts.samples import sample_situation
+
+from hrtml_core.plugins import registry
+from hrtml_core.reasoning.caller import Reasoner
+from hrtml_core.reasoning.requests import RequestKind
+from hrtml_core.reasoning.select import describe_choice, resolve_backend
 
 LAYOUTS = "easy,medium,hard,cramped_room,counter_circuit"
 

@@ -30,10 +30,11 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hrtml_core.kitchen.actions import DIRECTIONS  # noqa: E402
-from hrtml_core.kitchen.layout import Layout  # noqa: E402
-from hrtml_core.planning import build_cost_table, cost_table  # noqa: E402
-from hrtml_plugins.planners import AStarPlanner, GreedyDFSPlanner  # noqa: E402
+from hrtml_plugins.planners import AStarPlanner, GreedyDFSPlanner
+
+from hrtml_core.kitchen.actions import DIRECTIONS
+from hrtml_core.kitchen.layout import Layout
+from hrtml_core.planning import build_cost_table, cost_table
 
 CLASSIC = (
     "cramped_room", "asymmetric_advantages", "coordination_ring",

@@ -14,9 +14,10 @@ from __future__ import annotations
 import argparse
 import statistics
 
+from hrtml_plugins.humans import build_human
+
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import load_layout
-from hrtml_plugins.humans import build_human
 
 
 def percentile(values: list[float], q: float) -> float:

@@ -16,6 +16,9 @@ from typing import Annotated, Any
 import typer
 
 from hrtml_core import __version__
+from hrtml_core.cli_chat import chat_command
+from hrtml_core.cli_layouts import layouts_app
+from hrtml_core.cli_llm import llm_app, prompts_app
 from hrtml_core.errors import HrtmlError
 from hrtml_core.plugins import (
     BUILT_IN,
@@ -24,10 +27,6 @@ from hrtml_core.plugins import (
     all_entries,
     get_plugin_manager,
 )
-
-from hrtml_core.cli_chat import chat_command
-from hrtml_core.cli_layouts import layouts_app
-from hrtml_core.cli_llm import llm_app, prompts_app
 
 
 def _version_callback(value: bool) -> None:

@@ -17,7 +17,7 @@ layouts_app = typer.Typer(
 )
 
 
-def layout_summary(layout: "Layout") -> dict[str, Any]:
+def layout_summary(layout: Layout) -> dict[str, Any]:
     """The JSON form of a layout: size, fluency, critical cells, positions, orders."""
     from hrtml_core.kitchen.fluency import critical_cells, fluency
 
@@ -43,7 +43,7 @@ def layout_summary(layout: "Layout") -> dict[str, Any]:
     }
 
 
-def _orders_text(layout: "Layout") -> str:
+def _orders_text(layout: Layout) -> str:
     return "; ".join(
         f"{o.describe()} ({o.value}{' bonus' if o.bonus else ''})" for o in layout.orders
     )

@@ -58,12 +58,13 @@ def llm_check(
     fallback, exactly as in a session. Exits with status 0 only when every kind got a
     valid answer from the backend itself, without falling back.
     """
+    from hrtml_prompts import make_renderer, resolve_prompt_set
+    from hrtml_prompts.samples import sample_situation
+
     from hrtml_core.plugins import registry
     from hrtml_core.reasoning.caller import Reasoner
     from hrtml_core.reasoning.requests import RequestKind
     from hrtml_core.reasoning.select import choose, resolve_backend
-    from hrtml_prompts import make_renderer, resolve_prompt_set
-    from hrtml_prompts.samples import sample_situation
 
     pm = _pm(ctx)
     choice = choose(llm, pm)
@@ -120,8 +121,9 @@ def _print_row(row: dict[str, Any]) -> None:
 @prompts_app.command("list")
 def prompts_list(ctx: typer.Context) -> None:
     """List the registered prompt sets and the templates a set must have."""
-    from hrtml_core.plugins import registry
     from hrtml_prompts import TEMPLATE_NAMES
+
+    from hrtml_core.plugins import registry
 
     for entry in registry("prompt_set", _pm(ctx)).entries():
         typer.echo(f"{entry.name}  ({entry.origin})")
@@ -154,11 +156,12 @@ def prompts_show(
     = False,
 ) -> None:
     """Print the prompt a request of KIND would send, rendered on a layout's start state."""
+    from hrtml_prompts import TEMPLATE_NAMES, resolve_prompt_set, template_name
+    from hrtml_prompts.samples import sample_situation
+
     from hrtml_core.errors import HrtmlError
     from hrtml_core.reasoning.context import build_context
     from hrtml_core.reasoning.requests import RequestKind
-    from hrtml_prompts import TEMPLATE_NAMES, resolve_prompt_set, template_name
-    from hrtml_prompts.samples import sample_situation
 
     kinds = {k.value: k for k in RequestKind}
     if kind in kinds:

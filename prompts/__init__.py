@@ -11,7 +11,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from hrtml_core.hookspecs import Register, hookimpl
 from hrtml_prompts.loader import (
     TEMPLATE_NAMES,
     VARIABLES,
@@ -22,6 +21,8 @@ from hrtml_prompts.loader import (
     load_prompt_set,
     template_name,
 )
+
+from hrtml_core.hookspecs import Register, hookimpl
 
 if TYPE_CHECKING:
     from hrtml_core.plugins import HrtmlPluginManager
@@ -79,10 +80,10 @@ def make_renderer(prompt_set: PromptSet | str | Path | None = None) -> Renderer:
 
 __all__ = [
     "DEFAULT_SET_DIR",
-    "PromptSet",
-    "PromptSetError",
     "TEMPLATE_NAMES",
     "VARIABLES",
+    "PromptSet",
+    "PromptSetError",
     "compact_schema",
     "context_variables",
     "default_prompt_set",

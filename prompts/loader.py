@@ -32,7 +32,7 @@ import re
 import string
 import tomllib
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -246,7 +246,7 @@ def compact_schema(model: type) -> str:
     return _compact_schema(model)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _compact_schema(model: type) -> str:
     return json.dumps(_compact(model.model_json_schema()), separators=(",", ":"))
 
@@ -304,11 +304,11 @@ def context_variables(kind: RequestKind, context: Context) -> dict[str, str]:
 
 
 __all__ = [
+    "TEMPLATE_NAMES",
+    "VARIABLES",
     "PromptSet",
     "PromptSetError",
-    "TEMPLATE_NAMES",
     "Template",
-    "VARIABLES",
     "compact_schema",
     "context_variables",
     "load_prompt_set",

@@ -14,20 +14,7 @@ import sys
 import time
 
 import pytest
-
-from hrtml_core.errors import HrtmlError
-from hrtml_core.graph import SubtaskGraph, standard_subtasks
-from hrtml_core.kitchen import Kitchen, load_layout
-from hrtml_core.planning.costs import cost_table
-from hrtml_core.reasoning.caller import Reasoner
-from hrtml_core.reasoning.requests import (
-    RESPONSE_MODELS,
-    AssignmentAnswer,
-    Classification,
-    Context,
-    RequestKind,
-    Situation,
-)
+from helpers import start_situation as situation
 from hrtml_plugins.llm_backends import litellm_backend
 from hrtml_plugins.llm_backends.litellm_backend import (
     BackendNotReady,
@@ -36,8 +23,18 @@ from hrtml_plugins.llm_backends.litellm_backend import (
 )
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
+from hrtml_core.errors import HrtmlError
+from hrtml_core.reasoning.caller import Reasoner
+from hrtml_core.reasoning.requests import (
+    RESPONSE_MODELS,
+    AssignmentAnswer,
+    Classification,
+    Context,
+    RequestKind,
+)
+
 sys.path.insert(0, os.path.dirname(__file__))  # the stub server module sits beside this file
-from openai_stub_server import Reply, StubServer  # noqa: E402
+from openai_stub_server import Reply, StubServer
 
 needs_litellm = pytest.mark.skipif(importlib.util.find_spec("litellm") is None,
                                    reason="litellm not installed (pip install 'hrtml[openai]')")
@@ -57,15 +54,6 @@ def clean_env(monkeypatch):
 def server():
     with StubServer() as stub:
         yield stub
-
-
-def situation() -> Situation:
-    layout = load_layout("easy")
-    order = layout.orders[0]
-    return Situation(layout=layout, state=Kitchen(layout).reset(), costs=cost_table(layout),
-                     order=order, graph=SubtaskGraph(standard_subtasks(layout, order), layout,
-                                                     order),
-                     robot=layout.robot, free=("robot", "human"))
 
 
 def render(kind: RequestKind, context: Context) -> list[dict[str, str]]:

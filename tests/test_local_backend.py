@@ -16,15 +16,15 @@ import sys
 from pathlib import Path
 
 import pytest
+from hrtml_plugins.llm_backends import local
+from hrtml_plugins.llm_backends.rules.backend import RulesBackend
+from hrtml_prompts import make_renderer
+from hrtml_prompts.samples import sample_situation
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import RESPONSE_MODELS, RequestKind
 from hrtml_core.reasoning.select import choose, resolve_backend
-from hrtml_plugins.llm_backends import local
-from hrtml_plugins.llm_backends.rules.backend import RulesBackend
-from hrtml_prompts import make_renderer
-from hrtml_prompts.samples import sample_situation
 
 ROOT = Path(__file__).resolve().parents[1]
 

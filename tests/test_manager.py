@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
 from hrtml_core.framework.manager import Manager, overdue_limit
 from hrtml_core.graph import AddEmergency, SetNotes, Status, Subtask, SubtaskGraph, TaskType
@@ -11,7 +12,6 @@ from hrtml_core.kitchen import Event, EventKind, Kitchen, load_layout
 from hrtml_core.planning.costs import cost_table
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import Situation
-from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
 
 class World:
@@ -118,7 +118,7 @@ def test_status_from_events_and_readiness():
     changes = w.manager.observe(w.graph, [w.event("robot", EventKind.PICKED, onion, "onion")],
                                 w.state)
     assert w.graph.get(a.robot.id).status == Status.SUCCESS
-    put = [s for s in w.graph.subtasks if a.robot.id in s.parents][0]
+    put = next(s for s in w.graph.subtasks if a.robot.id in s.parents)
     assert put.status == Status.READY_TO_EXECUTE
     assert any(c.subtask == put.id and c.new == "READY_TO_EXECUTE" for c in changes)
     assert w.manager.assigned["robot"] is None
@@ -129,7 +129,7 @@ def test_human_doing_another_subtask_is_noticed():
     w.manager.assign(w.graph, w.situation())
     suggested = w.manager.assigned["human"]
     robot_task = w.manager.assigned["robot"]
-    other = [s for s in w.graph.ready() if s.id not in (suggested, robot_task)][0]
+    other = next(s for s in w.graph.ready() if s.id not in (suggested, robot_task))
     # The human picks a dish?  No: it picks an onion, finishing another ready get-onion.
     onion = other.targets[0]
     changes = w.manager.observe(w.graph, [w.event("human", EventKind.PICKED, onion, "onion")],

@@ -8,16 +8,6 @@ import shutil
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
-
-from hrtml_core import cli
-from hrtml_core.framework.humans import ScriptedHuman
-from hrtml_core.framework.session import Session, SessionConfig
-from hrtml_core.hookspecs import Register, hookimpl
-from hrtml_core.plugins import PluginError, get_plugin_manager, registry
-from hrtml_core.reasoning.caller import Reasoner
-from hrtml_core.reasoning.context import build_context
-from hrtml_core.reasoning.requests import RESPONSE_MODELS, RequestKind
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 from hrtml_prompts import (
     DEFAULT_SET_DIR,
@@ -34,6 +24,16 @@ from hrtml_prompts import (
     template_name,
 )
 from hrtml_prompts.samples import sample_situation
+from typer.testing import CliRunner
+
+from hrtml_core import cli
+from hrtml_core.framework.humans import ScriptedHuman
+from hrtml_core.framework.session import Session, SessionConfig
+from hrtml_core.hookspecs import Register, hookimpl
+from hrtml_core.plugins import PluginError, get_plugin_manager, registry
+from hrtml_core.reasoning.caller import Reasoner
+from hrtml_core.reasoning.context import build_context
+from hrtml_core.reasoning.requests import RESPONSE_MODELS, RequestKind
 
 LAYOUTS = ["easy", "medium", "hard", "cramped_room", "counter_circuit", "forced_coordination"]
 runner = CliRunner()

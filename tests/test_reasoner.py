@@ -6,27 +6,15 @@ import json
 import time
 
 import pytest
+from helpers import start_situation as situation
+from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
-from hrtml_core.graph import SubtaskGraph, standard_subtasks
-from hrtml_core.kitchen import Kitchen, load_layout
-from hrtml_core.planning.costs import cost_table
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import (
     AssignmentAnswer,
     Completion,
     RequestKind,
-    Situation,
 )
-from hrtml_plugins.llm_backends.rules.backend import RulesBackend
-
-
-def situation() -> Situation:
-    layout = load_layout("easy")
-    order = layout.orders[0]
-    return Situation(layout=layout, state=Kitchen(layout).reset(), costs=cost_table(layout),
-                     order=order, graph=SubtaskGraph(standard_subtasks(layout, order), layout,
-                                                     order),
-                     robot=layout.robot, free=("robot", "human"))
 
 
 class Scripted:

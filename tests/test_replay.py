@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
+from helpers import Follower
+from hrtml_plugins.llm_backends.replay import ReplayBackend, ReplayError, ReplayExhausted
+from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
-from hrtml_core.framework.agent import RobotAgent
-from hrtml_core.framework.humans import HumanView, ScriptedHuman
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.graph import SubtaskGraph, standard_subtasks
 from hrtml_core.kitchen import Kitchen, load_layout
@@ -15,25 +16,6 @@ from hrtml_core.planning.costs import cost_table
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import RequestKind, Situation
 from hrtml_core.store import Store
-from hrtml_plugins.llm_backends.replay import ReplayBackend, ReplayError, ReplayExhausted
-from hrtml_plugins.llm_backends.rules.backend import RulesBackend
-from hrtml_plugins.planners.astar import AStarPlanner
-
-
-class Follower(ScriptedHuman):
-    """A deterministic human that does the subtask the Manager suggests (see test_session)."""
-
-    def __init__(self, layout_name: str, **kw) -> None:
-        super().__init__(**kw)
-        lay = load_layout(layout_name)
-        self.agent = RobotAgent(lay, AStarPlanner(), 1 - lay.robot, seed=7)
-
-    def act(self, view: HumanView) -> str:
-        sid = view.suggested.id if view.suggested is not None else None
-        if view.graph is not None and sid is not None and sid in view.graph and \
-                view.graph.get(sid).assignee == "human":
-            return self.agent.act(view.state, view.graph, sid)
-        return self.agent.act(view.state, view.graph, None)
 
 
 def play(db, backend=None):

@@ -10,32 +10,14 @@ import textwrap
 import time
 from pathlib import Path
 
-from hrtml_core.framework.agent import RobotAgent
-from hrtml_core.framework.humans import HumanView, ScriptedHuman
+from helpers import Follower
+
+from hrtml_core.framework.humans import ScriptedHuman
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import EventKind, load_layout
 from hrtml_core.store import Store
-from hrtml_plugins.planners.astar import AStarPlanner
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-class Follower(ScriptedHuman):
-    """A scripted human that walks to and does the subtask the Manager suggests."""
-
-    def __init__(self, layout_name: str, **kw) -> None:
-        super().__init__(**kw)
-        lay = load_layout(layout_name)
-        self.agent = RobotAgent(lay, AStarPlanner(), 1 - lay.robot, seed=7)
-
-    def act(self, view: HumanView) -> str:
-        sid = view.suggested.id if view.suggested is not None else None
-        robot = [s for s in view.graph.subtasks if s.assignee == "robot"] if view.graph else []
-        others = tuple(robot[0].targets) if robot else ()
-        if view.graph is not None and sid is not None and sid in view.graph and \
-                view.graph.get(sid).assignee == "human":
-            return self.agent.act(view.state, view.graph, sid, others)
-        return self.agent.act(view.state, view.graph, None, others)
 
 
 def run(layout="easy", mode="passive", human=None, store=None, **kw):
@@ -46,7 +28,7 @@ def run(layout="easy", mode="passive", human=None, store=None, **kw):
 
 def test_scripted_human_and_robot_serve_correct_soups_on_easy(tmp_path):
     store = Store(tmp_path / "t.db")
-    session, summary = run(store=store)
+    _session, summary = run(store=store)
     assert summary.soups >= 1 and summary.score >= 53
     delivered = [e for e in store.events(summary.trial_id) if e.kind == "delivered"]
     assert delivered and all(e.points == 53 for e in delivered)  # correct soups, full value
@@ -103,7 +85,7 @@ def test_unclear_message_pauses_until_answered():
 
 def test_inactive_mode_has_no_language():
     human = ScriptedHuman(messages={1: "I will get the onions"})
-    session, summary = run(mode="inactive", human=human)
+    session, _summary = run(mode="inactive", human=human)
     assert all(s.preferred is None for s in session.coordinator.graph.subtasks)
     assert [m.kind for m in human.heard] == ["reply"]  # only the notice that it does not talk
 
@@ -153,7 +135,7 @@ def test_delivery_builds_the_next_orders_graph_keeping_notes():
 
 def test_session_events_reach_store_as_they_happen(tmp_path):
     store = Store(tmp_path / "e.db")
-    session, summary = run(layout="cramped_room", store=store)
+    _session, summary = run(layout="cramped_room", store=store)
     kinds = {e.kind for e in store.events(summary.trial_id)}
     assert {EventKind.PICKED.value, EventKind.ADDED_TO_POT.value,
             EventKind.STARTED_COOKING.value, EventKind.DELIVERED.value} <= kinds

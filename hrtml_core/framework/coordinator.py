@@ -27,9 +27,9 @@ from hrtml_core.reasoning.requests import (
 )
 
 _YES = re.compile(r"^\s*(y|yes|yeah|yep|yup|ok|okay|k|sure|sounds good|good idea|do it|"
-                  r"agreed|fine|alright|all right|let'?s do it|go ahead)\b", re.I)
+                  r"agreed|fine|alright|all right|let'?s do it|go ahead)\b", re.IGNORECASE)
 _NO = re.compile(r"^\s*(n|no|nope|nah|not now|no thanks|don'?t|skip|never ?mind|forget it)"
-                 r"\s*[.!]*\s*$", re.I)
+                 r"\s*[.!]*\s*$", re.IGNORECASE)
 
 
 @dataclass

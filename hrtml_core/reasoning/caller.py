@@ -117,7 +117,7 @@ class Reasoner:
                 outcome = "timeout"
                 errors.append(str(exc) or f"no answer within {self.deadlines[kind]:g} s")
                 break
-            except Exception as exc:  # a backend bug must not crash the game
+            except Exception as exc:  # noqa: BLE001 - a backend bug must not crash the game
                 outcome = "error"
                 errors.append(f"{type(exc).__name__}: {exc}")
                 continue
@@ -223,4 +223,4 @@ def _retry_messages(completion: Completion, problems: list[str]) -> list[dict[st
     ]
 
 
-__all__ = ["CallRecord", "CallResult", "DEFAULT_DEADLINES", "Reasoner"]
+__all__ = ["DEFAULT_DEADLINES", "CallRecord", "CallResult", "Reasoner"]

@@ -88,7 +88,7 @@ def _check_assignment(answer: AssignmentAnswer, s: Situation) -> list[str]:
             continue
         node = s.graph.get(sid)
         busy_elsewhere = node.assignee not in (None, who)
-        if node.status not in OPEN_STATUSES and not (node.assignee == who):
+        if node.status not in OPEN_STATUSES and node.assignee != who:
             problems.append(f"subtask {sid} is {node.status.value}, not ready")
         elif busy_elsewhere:
             problems.append(f"subtask {sid} is already assigned to the {node.assignee}")

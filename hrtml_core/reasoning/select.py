@@ -178,5 +178,14 @@ def renderer_for(prompts: str | None, backend: Any,
     return make_renderer(resolve_prompt_set(prompts, pm))
 
 
-__all__ = ["BackendSpecError", "Choice", "FORMS", "choose", "config_path", "configured_llm",
-           "describe_choice", "renderer_for", "resolve_backend"]
+__all__ = [
+    "FORMS",
+    "BackendSpecError",
+    "Choice",
+    "choose",
+    "config_path",
+    "configured_llm",
+    "describe_choice",
+    "renderer_for",
+    "resolve_backend",
+]

@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
-from hrtml_core.hookspecs import Register, hookimpl
 from hrtml_plugins.feedback_modes.adaptive import AdaptiveMode
-from hrtml_plugins.feedback_modes.basic import ActiveMode, InactiveMode, PassiveMode, SuperactiveMode
+from hrtml_plugins.feedback_modes.basic import (
+    ActiveMode,
+    InactiveMode,
+    PassiveMode,
+    SuperactiveMode,
+)
+
+from hrtml_core.hookspecs import Register, hookimpl
 
 
 @hookimpl

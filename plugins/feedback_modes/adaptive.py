@@ -21,13 +21,14 @@ Every switch is returned with the estimates that caused it.
 
 from __future__ import annotations
 
-from hrtml_core.framework.feedback import ModeSwitch, ModeView
 from hrtml_plugins.feedback_modes.basic import (
     ActiveMode,
     FixedMode,
     PassiveMode,
     SuperactiveMode,
 )
+
+from hrtml_core.framework.feedback import ModeSwitch, ModeView
 
 
 class AdaptiveMode:

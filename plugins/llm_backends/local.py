@@ -243,5 +243,13 @@ def _processors(fn: Any) -> Any:
     return llama_cpp.LogitsProcessorList([fn])
 
 
-__all__ = ["LocalBackend", "LocalModelError", "MAX_TOKENS", "bundled_model_path",
-           "get_model", "llama_available", "load_count", "local_available"]
+__all__ = [
+    "MAX_TOKENS",
+    "LocalBackend",
+    "LocalModelError",
+    "bundled_model_path",
+    "get_model",
+    "llama_available",
+    "load_count",
+    "local_available",
+]

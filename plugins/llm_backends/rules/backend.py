@@ -7,6 +7,10 @@ and every other backend's fallback, so it never raises on a valid request.
 
 from __future__ import annotations
 
+from hrtml_plugins.llm_backends.rules.assign import assign
+from hrtml_plugins.llm_backends.rules.judge import judge
+from hrtml_plugins.llm_backends.rules.suggest import suggest
+
 from hrtml_core.graph.recipes import standard_subtasks
 from hrtml_core.reasoning.requests import (
     Completion,
@@ -14,9 +18,6 @@ from hrtml_core.reasoning.requests import (
     Request,
     RequestKind,
 )
-from hrtml_plugins.llm_backends.rules.assign import assign
-from hrtml_plugins.llm_backends.rules.judge import judge
-from hrtml_plugins.llm_backends.rules.suggest import suggest
 
 
 class RulesBackend:
