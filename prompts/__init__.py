@@ -63,8 +63,8 @@ def resolve_prompt_set(spec: str | Path | None = None,
     if spec in reg:
         built = reg.get(spec)()
         if not isinstance(built, PromptSet):
-            raise PromptSetError([f"prompt set {spec!r} is not a PromptSet (got "
-                                  f"{type(built).__name__}); build it with load_prompt_set"])
+            raise PromptSetError([(f"prompt set {spec!r} is not a PromptSet (got "
+                                   f"{type(built).__name__}); build it with load_prompt_set")])
         return built
     if "/" in str(spec) or str(spec).startswith("."):
         raise PromptSetError([f"{spec}: no such folder"])

@@ -36,8 +36,9 @@ ENV_VAR = "HRTML_LLM"
 CONFIG_ENV_VAR = "HRTML_CONFIG"
 """Path of the config file, overriding ``$XDG_CONFIG_HOME/hrtml/config.toml``."""
 
-FORMS = ("auto", "rules", "local", "local:PATH.gguf", "replay:DB", "PROVIDER/MODEL "
-         "(litellm, e.g. openai/gpt-4o, ollama/llama3.1)", "NAME[:ARG] (a registered backend)")
+FORMS = ("auto", "rules", "local", "local:PATH.gguf", "replay:DB",
+         "PROVIDER/MODEL (litellm, e.g. openai/gpt-4o, ollama/llama3.1)",
+         "NAME[:ARG] (a registered backend)")
 
 
 class BackendSpecError(HrtmlError):

@@ -16,7 +16,8 @@ most robot messages (the session's interruption estimate above
 passive). Hysteresis: a comparison
 only flips when an estimate crosses T by more than `margin`; a new target
 must hold for `settle_seconds` and the last switch be `dwell_seconds` old.
-Every switch is returned with the estimates that caused it.
+It starts passive, the least intrusive level the rule allows, and moves
+only on evidence. Every switch is returned with the estimates that caused it.
 """
 
 from __future__ import annotations
@@ -101,9 +102,10 @@ class AdaptiveMode:
         reason = {"task": stats["task"], "human": stats["human"], "llm": stats["llm"],
                   "interruption": interruption, "tick": view.tick}
         if self._current is None:
-            self._current = goal
+            # Start with the least intrusive level of the rule; speak more on evidence.
+            self._current = "passive"
             self._switched_at = view.tick
-            return ModeSwitch("adaptive", goal, {**reason, "why": "start"})
+            return ModeSwitch("adaptive", "passive", {**reason, "why": "start"})
         if goal == self._current:
             self._candidate = None
             return None

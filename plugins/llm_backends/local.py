@@ -42,7 +42,9 @@ RETRY_PREFIX = "That answer was refused"
 """How the Reasoner's retry message starts (hrtml_core.reasoning.caller._retry_messages)."""
 
 DEFAULT_THREADS = 2
-DEFAULT_N_CTX = 4096
+DEFAULT_N_CTX = 6144
+"""Room for the largest prompt (revise, about 2,600 tokens on the built-in layouts) plus
+three attempts of its answer and the retry messages."""
 
 
 class LocalModelError(HrtmlError):
