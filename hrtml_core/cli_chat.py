@@ -41,6 +41,11 @@ def chat_command(
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
 
+    if llm == "auto":
+        from hrtml_core.reasoning.select import describe_choice
+
+        typer.echo(f"backend: {describe_choice(llm)}", err=True)
+
     session = Session(SessionConfig(layout=layout, mode="passive", backend=llm),
                       ScriptedHuman())
 

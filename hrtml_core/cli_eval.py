@@ -74,6 +74,12 @@ def eval_command(
                                              skip_missing_modes=modes is None)
         for mode in skipped:
             typer.echo(f"warning: feedback mode {mode!r} is not registered: skipped", err=True)
+        if llm == "auto":  # resolved once, so the stored settings name the real backend
+            from hrtml_core.reasoning.select import choose
+
+            choice = choose(llm)
+            typer.echo(f"backend: {choice.describe()}", err=True)
+            llm = choice.name if choice.arg is None else f"{choice.name}:{choice.arg}"
         people = ev.participants(participants, humans, seed)
         plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
                               backend=llm, planner=planner)
