@@ -87,26 +87,21 @@ class Coordinator:
         self.soups += 1
         return self.graph
 
-    def lookahead(self, situation: Situation, order) -> bool:
-        """Plan the next soup while this one cooks, so idle hands can fetch its ingredients.
+    def lookahead_due(self, order) -> bool:
+        """Whether it is time to plan the next soup: this one cooks and none is planned."""
+        graph = self.graph
+        if graph is None or order is None or graph.soup_nodes(graph.soup + 1):
+            return False
+        cook = next((s for s in graph.soup_nodes(graph.soup)
+                     if s.task_type == TaskType.OPERATING), None)
+        return cook is not None and cook.status == Status.SUCCESS
+
+    def lookahead_situation(self, situation: Situation, order) -> Situation:
+        """The situation to plan the next soup from (ask only when `lookahead_due`).
 
         The next soup uses another pot when there is one; otherwise its ingredients
         wait for this soup to leave the pot. It is served after this one.
         """
-        ahead = self.lookahead_situation(situation, order)
-        if ahead is None:
-            return False
-        return self.add_lookahead(self._call(RequestKind.GENERATE_GRAPH, ahead), order)
-
-    def lookahead_situation(self, situation: Situation, order) -> Situation | None:
-        """The situation to plan the next soup from, or None when it is not time yet."""
-        graph = self.graph
-        if graph is None or order is None or graph.soup_nodes(graph.soup + 1):
-            return None
-        cook = next((s for s in graph.soup_nodes(graph.soup)
-                     if s.task_type == TaskType.OPERATING), None)
-        if cook is None or cook.status != Status.SUCCESS:
-            return None
         return Situation(layout=situation.layout, state=situation.state,
                          costs=situation.costs, order=order, robot=situation.robot)
 

@@ -2,15 +2,14 @@
 
 A `Session` asks its human source for one action per tick and for the chat
 messages typed since the last tick, and tells it what the robot says. The
-same protocol serves a person at a browser (`QueueHuman`, fed by the web
-server), scripted tests (`ScriptedHuman`) and simulated partners (plugins
+same protocol serves a person at a browser (fed by a web server, not built
+yet), scripted tests (`ScriptedHuman`) and simulated partners (plugins
 registered through `register_human_models`).
 """
 
 from __future__ import annotations
 
-from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
@@ -90,33 +89,3 @@ class ScriptedHuman:
 
     def hear(self, message: RobotMessage) -> None:
         self.heard.append(message)
-
-
-class QueueHuman:
-    """A person at a browser: the web server pushes keys and messages in."""
-
-    def __init__(self) -> None:
-        self.keys: deque[str] = deque(maxlen=4)
-        self.inbox: deque[str] = deque(maxlen=16)
-        self.outbox: deque[RobotMessage] = deque(maxlen=64)
-
-    def push_key(self, action: str) -> None:
-        self.keys.append(action)
-
-    def push_message(self, text: str) -> None:
-        self.inbox.append(text)
-
-    def act(self, view: HumanView) -> str:
-        return self.keys.popleft() if self.keys else "stay"
-
-    def take_messages(self, view: HumanView) -> list[str]:
-        out = list(self.inbox)
-        self.inbox.clear()
-        return out
-
-    def hear(self, message: RobotMessage) -> None:
-        self.outbox.append(message)
-
-    def drain(self) -> Iterable[RobotMessage]:
-        while self.outbox:
-            yield self.outbox.popleft()

@@ -204,10 +204,6 @@ class Session:
 
     # -------------------------------------------------------------- views --
     @property
-    def tick_index(self) -> int:
-        return self.state.timestep
-
-    @property
     def done(self) -> bool:
         return self.state.timestep >= self.ticks_total
 
@@ -338,7 +334,6 @@ class Session:
                                       human_targets)
         joint = (robot_action, human_action) if self.robot == 0 else (human_action, robot_action)
         previous = self.state
-        had_subtask = self.manager.assigned["human"] is not None
         human_task = self.manager.assigned["human"]
         planned = self.manager.planned["human"]
         current_mode = self.mode.current()
@@ -346,10 +341,10 @@ class Session:
         result = self.kitchen.step(self.state, joint)
         self.state = result.state
         self.score += result.reward
-        self.changes = self.manager.observe(graph, result.events, self.state,
-                                            self._situation(previous=previous,
-                                                            events=result.events))
-        self._rate_human(graph, had_subtask, human_action, human_task, planned)
+        judging = self._situation(previous=previous, events=result.events) \
+            if self.manager.use_judge else None
+        self.changes = self.manager.observe(graph, result.events, self.state, judging)
+        self._rate_human(graph, human_task is not None, human_action, human_task, planned)
         delivered = sum(1 for e in result.events if e.kind.value == "delivered")
         if delivered:
             self.soups = self.state.served
@@ -414,9 +409,9 @@ class Session:
         if self.runner.busy("lookahead"):
             return
         order = self.kitchen.scorer.current_order(self.soups + 1)
-        ahead = self.coordinator.lookahead_situation(self._situation(), order)
-        if ahead is None:
+        if not self.coordinator.lookahead_due(order):
             return
+        ahead = self.coordinator.lookahead_situation(self._situation(), order)
         request = self.reasoner.prepare(RequestKind.GENERATE_GRAPH, ahead)
 
         def done(result: CallResult) -> None:

@@ -211,9 +211,6 @@ class SubtaskGraph:
                  and all(self._nodes[p].status in _FINISHED for p in s.parents)]
         return sorted(open_, key=lambda s: (s.status != Status.EMERGENCY, -s.priority, s.id))
 
-    def executing(self) -> list[Subtask]:
-        return [s for s in self._nodes.values() if s.status == Status.EXECUTING]
-
     @property
     def done(self) -> bool:
         """Whether every non-temporary subtask succeeded (the soup was served)."""
@@ -335,10 +332,6 @@ class SubtaskGraph:
                 (self.edge_cost(node_id, k, table) + self._nodes[k].priority for k in kids),
                 default=0,
             ))
-
-    def costliest_edges(self, table: Any, n: int = 3) -> list[tuple[int, int, int]]:
-        edges = [(p, c, self.edge_cost(p, c, table)) for p, c in self.g.edges]
-        return sorted(edges, key=lambda e: (-e[2], e[0], e[1]))[:n]
 
     # ---------------------------------------------------------- rendering --
     def to_text(self, table: Any | None = None) -> str:
