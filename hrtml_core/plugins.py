@@ -135,6 +135,14 @@ class HrtmlPluginManager(pluggy.PluginManager):
         """Where the plugin registered as ``plugin_name`` came from."""
         return self.origins.get(plugin_name, plugin_name)
 
+    def registry(self, kind: str) -> Registry:
+        """The registry of ``kind`` (``"planner"``, ...), built once and cached here."""
+        if kind not in KINDS:
+            raise PluginError(f"unknown plugin kind {kind!r}; known kinds: {', '.join(KINDS)}")
+        if kind not in self._registries:
+            self._registries[kind] = _build_registry(self, kind)
+        return self._registries[kind]
+
 
 def get_plugin_manager(load_entry_points: bool = True) -> HrtmlPluginManager:
     """A new manager with the built-ins and (unless told not to) the installed plugins.
@@ -190,12 +198,8 @@ def _check_hook_names(pm: HrtmlPluginManager, plugin_name: str) -> None:
 
 def registry(kind: str, pm: HrtmlPluginManager | None = None) -> Registry:
     """The registry of ``kind`` (``"planner"``, ...), built once per plugin manager."""
-    if kind not in KINDS:
-        raise PluginError(f"unknown plugin kind {kind!r}; known kinds: {', '.join(KINDS)}")
     pm = pm if pm is not None else default_plugin_manager()
-    if kind not in pm._registries:
-        pm._registries[kind] = _build_registry(pm, kind)
-    return pm._registries[kind]
+    return pm.registry(kind)
 
 
 def all_entries(pm: HrtmlPluginManager | None = None) -> list[PluginEntry]:

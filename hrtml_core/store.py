@@ -35,6 +35,22 @@ from typing import Any, ClassVar, Literal, Self
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hrtml_core.errors import HrtmlError
+from hrtml_core.framework.records import (
+    AssignmentRow,
+    CallRow,
+    EventRow,
+    MessageRow,
+    ModeSwitchRow,
+    Outcome,
+    RecordModel,
+    RevisionRow,
+    Role,
+    Sender,
+    TickRecord,
+    TrialInfo,
+    dumps,
+    settings_key,
+)
 
 APPLICATION_ID = 0x48525431
 """`PRAGMA application_id` of an hrtml store ("HRT1"), so a foreign SQLite file is recognised."""
@@ -169,9 +185,6 @@ MIGRATIONS: tuple[str, ...] = (
 SCHEMA_VERSION = len(MIGRATIONS)
 
 TrialStatus = Literal["running", "finished", "crashed", "aborted"]
-Sender = Literal["robot", "human", "system"]
-Role = Literal["robot", "human"]
-Outcome = Literal["ok", "invalid", "error", "timeout", "fallback"]
 
 _PROCESS_TOKEN = uuid.uuid4().hex[:12]
 """Tells this process from an earlier one that had the same pid (containers reuse pids)."""
@@ -188,80 +201,11 @@ def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
-def _json_default(value: Any) -> Any:
-    if isinstance(value, BaseModel):
-        return value.model_dump(mode="json")
-    if isinstance(value, Enum):
-        return value.value
-    if isinstance(value, set | frozenset):
-        return sorted(value)
-    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
 
 
-def _dumps(value: Any) -> str:
-    return json.dumps(value, separators=(",", ":"), ensure_ascii=False, default=_json_default)
 
 
-class _Model(BaseModel):
-    """Typos in field names are errors; fields stored as JSON accept their column name too.
-
-    A field listed in `_json` (say `graph`) holds a Python value and is
-    stored in the column `graph_json`; `graph_json=` with JSON text is
-    accepted as well (empty text meaning None), which is also how rows read
-    back are decoded and lets a logged record with `*_json` strings in.
-    """
-
-    model_config = ConfigDict(extra="forbid")
-    _json: ClassVar[tuple[str, ...]] = ()
-
-    @model_validator(mode="before")
-    @classmethod
-    def _decode_json_columns(cls, data: Any) -> Any:
-        if cls._json and isinstance(data, dict):
-            for name in cls._json:
-                column = name + "_json"
-                if column in data:
-                    data = dict(data)
-                    text = data.pop(column)
-                    if isinstance(text, str | bytes):  # empty text: no value (None)
-                        text = json.loads(text) if text.strip() else None
-                    data[name] = text
-        return data
-
-
-def settings_key(*, layout: str, mode: str, human: str, participant: str | None, seed: int,
-                 seconds: float, backend: str, planner: str) -> str:
-    """A stable hash of the settings that define a trial in an evaluation (hex, 32 chars)."""
-    defining = {"layout": layout, "mode": mode, "human": human, "participant": participant,
-                "seed": int(seed), "seconds": float(seconds), "backend": backend,
-                "planner": planner}
-    text = json.dumps(defining, sort_keys=True, separators=(",", ":"))
-    return sha256(text.encode()).hexdigest()[:32]
-
-
-class TrialInfo(_Model):
-    """What a trial is: the settings that define it, plus any others worth keeping."""
-
-    layout: str
-    mode: str
-    backend: str
-    planner: str
-    human: str
-    seed: int
-    seconds: float
-    ticks_planned: int = Field(ge=0)
-    participant: str | None = None
-    extra: dict[str, Any] = Field(default_factory=dict)
-    """Settings kept with the trial but not part of its identity (tick length, prompt set)."""
-
-    @property
-    def settings_key(self) -> str:
-        return settings_key(layout=self.layout, mode=self.mode, human=self.human,
-                            participant=self.participant, seed=self.seed,
-                            seconds=self.seconds, backend=self.backend, planner=self.planner)
-
-
-class TrialRow(_Model):
+class TrialRow(RecordModel):
     """A trial as stored; `settings` is the whole `TrialInfo` it was started with."""
 
     _json = ("settings",)
@@ -289,96 +233,8 @@ class TrialRow(_Model):
         return TrialInfo.model_validate(self.settings)
 
 
-class EventRow(_Model):
-    """A kitchen event; `chef` is the chef's index (None for the kitchen's own events)."""
 
-    _json = ("ingredients",)
-    kind: str
-    chef: int | None = None
-    position: int | None = None
-    item: str | None = None
-    ingredients: list[str] = Field(default_factory=list)
-    points: int = 0
-
-    @classmethod
-    def from_event(cls, event: Any) -> EventRow:
-        """From the kitchen's `Event` NamedTuple (its tick is the TickRecord's)."""
-        kind = event.kind
-        return cls(kind=kind.value if isinstance(kind, Enum) else str(kind), chef=event.chef,
-                   position=event.position, item=event.item,
-                   ingredients=list(event.ingredients), points=event.points)
-
-
-class MessageRow(_Model):
-    """A line of dialogue; `kind` e.g. chat, reply, question, instruction, suggestion, answer."""
-
-    sender: Sender
-    kind: str
-    text: str
-
-
-class AssignmentRow(_Model):
-    """The Manager gave a chef a subtask (subtask None: nothing to do)."""
-
-    chef: Role
-    subtask_id: int | None = None
-    subtask_name: str | None = None
-    instruction: str | None = None
-
-
-class RevisionRow(_Model):
-    """The subtask graph after a revision, why it was revised and what changed."""
-
-    _json = ("graph", "changes")
-    reason: str
-    query_type: str | None = None
-    graph: Any
-    changes: Any = Field(default_factory=list)
-
-
-class CallRow(_Model):
-    """One backend call: its cost, how it ended, and what was asked and answered."""
-
-    _json = ("request", "response")
-    kind: str
-    backend: str
-    latency_ms: float
-    tokens_in: int | None = None
-    tokens_out: int | None = None
-    outcome: Outcome
-    fallback: bool = False
-    attempts: int = 1
-    error: str | None = None
-    request: Any = None
-    response: Any = None
-
-
-class ModeSwitchRow(_Model):
-    """The feedback mode changed (adaptive mode), with the evidence for it."""
-
-    _json = ("reason",)
-    from_mode: str
-    to_mode: str
-    reason: Any = None
-
-
-class TickRecord(_Model):
-    """Everything one tick writes; `Store.record_tick` stores it in one transaction."""
-
-    tick: int = Field(ge=0)
-    robot_action: str
-    human_action: str
-    reward: int = 0
-    score: int = 0
-    events: list[EventRow] = Field(default_factory=list)
-    messages: list[MessageRow] = Field(default_factory=list)
-    assignments: list[AssignmentRow] = Field(default_factory=list)
-    revisions: list[RevisionRow] = Field(default_factory=list)
-    calls: list[CallRow] = Field(default_factory=list)
-    mode_switches: list[ModeSwitchRow] = Field(default_factory=list)
-
-
-class TickRow(_Model):
+class TickRow(RecordModel):
     trial_id: int
     tick: int
     robot_action: str
@@ -387,7 +243,7 @@ class TickRow(_Model):
     score: int
 
 
-class _At(_Model):
+class _At(RecordModel):
     """Where a record read back belongs."""
 
     id: int
@@ -419,7 +275,7 @@ class StoredModeSwitch(ModeSwitchRow, _At):
     pass
 
 
-class SurveyAnswer(_Model):
+class SurveyAnswer(RecordModel):
     id: int
     trial_id: int | None
     participant: str
@@ -627,7 +483,7 @@ class Store:
                 "participant, settings_json, settings_key, ticks_planned, writer) "
                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (_now(), info.layout, info.mode, info.backend, info.planner, info.human,
-                 info.seed, info.participant, _dumps(info.model_dump(mode="json")),
+                 info.seed, info.participant, dumps(info.model_dump(mode="json")),
                  info.settings_key, info.ticks_planned, self._writer))
         return int(cursor.lastrowid)  # type: ignore[arg-type]
 
@@ -641,19 +497,19 @@ class Store:
         try:
             rows = (
                 (_INSERT_EVENTS, [(trial_id, t, e.kind, e.chef, e.position, e.item,
-                                   _dumps(e.ingredients) if e.ingredients else "[]", e.points)
+                                   dumps(e.ingredients) if e.ingredients else "[]", e.points)
                                   for e in record.events]),
                 (_INSERT_MESSAGES, [(trial_id, t, m.sender, m.kind, m.text)
                                     for m in record.messages]),
                 (_INSERT_ASSIGNMENTS, [(trial_id, t, a.chef, a.subtask_id, a.subtask_name,
                                         a.instruction) for a in record.assignments]),
-                (_INSERT_REVISIONS, [(trial_id, t, r.reason, r.query_type, _dumps(r.graph),
-                                      _dumps(r.changes)) for r in record.revisions]),
+                (_INSERT_REVISIONS, [(trial_id, t, r.reason, r.query_type, dumps(r.graph),
+                                      dumps(r.changes)) for r in record.revisions]),
                 (_INSERT_CALLS, [(trial_id, t, c.kind, c.backend, c.latency_ms, c.tokens_in,
                                   c.tokens_out, c.outcome, int(c.fallback), c.attempts, c.error,
-                                  _dumps(c.request), _dumps(c.response))
+                                  dumps(c.request), dumps(c.response))
                                  for c in record.calls]),
-                (_INSERT_SWITCHES, [(trial_id, t, s.from_mode, s.to_mode, _dumps(s.reason))
+                (_INSERT_SWITCHES, [(trial_id, t, s.from_mode, s.to_mode, dumps(s.reason))
                                     for s in record.mode_switches]),
             )
         except TypeError as error:  # before touching the database

@@ -182,7 +182,7 @@ class Session:
 
     def _start(self) -> None:
         if self.store is not None:
-            from hrtml_core.store import TrialInfo
+            from hrtml_core.framework.records import TrialInfo
 
             self.trial_id = self.store.start_trial(TrialInfo(
                 layout=self.layout.name, mode=self.config.mode,
@@ -451,7 +451,7 @@ class Session:
         collected, self._tick = self._tick, _Tick()
         if self.store is None or self.trial_id is None:
             return
-        from hrtml_core.store import (
+        from hrtml_core.framework.records import (
             AssignmentRow,
             CallRow,
             EventRow,
