@@ -17,6 +17,7 @@ import time
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import load_layout
 from hrtml_plugins.humans import build_human
+from hrtml_core.plugins import get_plugin_manager
 
 
 def main() -> None:
@@ -30,10 +31,11 @@ def main() -> None:
     layout = load_layout(args.layout)
     scores, soups = [], []
     start = time.perf_counter()
+    pm = get_plugin_manager()
     for seed in range(args.seeds):
         session = Session(SessionConfig(layout=args.layout, mode=args.mode, seed=seed,
                                         human=args.human, planner=args.planner),
-                          build_human(args.human, layout, seed))
+                          build_human(args.human, layout, seed), pm=pm)
         summary = session.run()
         scores.append(summary.score)
         soups.append(summary.soups)

@@ -24,6 +24,7 @@ def _exchange(session: Any, text: str) -> dict[str, Any]:
 
 
 def chat_command(
+    ctx: typer.Context,
     layout: Annotated[str, typer.Option("--layout", "-l", help="A built-in name or a file.")]
     = "easy",
     llm: Annotated[str, typer.Option("--llm", help="Reasoning backend.")] = "rules",
@@ -46,8 +47,11 @@ def chat_command(
 
         typer.echo(f"backend: {describe_choice(llm)}", err=True)
 
+    from hrtml_core.cli import _plugin_manager
+
     session = Session(SessionConfig(layout=layout, mode="passive", backend=llm),
-                      ScriptedHuman())
+                      ScriptedHuman(), pm=_plugin_manager(ctx))
+    session.start()
 
     def show(result: dict[str, Any]) -> None:
         if as_json:

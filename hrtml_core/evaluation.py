@@ -294,6 +294,7 @@ def build_human(spec: TrialSpec, layout: Any) -> Any:
 def run_trial(spec: TrialSpec, store: Any | None = None) -> TrialResult:
     """Play one trial into the store; an error is returned, not raised (the run goes on)."""
     from hrtml_core.framework.session import Session, SessionConfig
+    from hrtml_core.plugins import get_plugin_manager
     from hrtml_core.kitchen.layout_files import load_layout
 
     store = store if store is not None else _worker_store
@@ -306,7 +307,8 @@ def run_trial(spec: TrialSpec, store: Any | None = None) -> TrialResult:
                                participant=spec.participant, seed=spec.seed,
                                seconds=spec.seconds)
         target = _EvalStore(store, spec, human) if store is not None else None
-        session = Session(config, human, store=target, layout=layout)
+        session = Session(config, human, pm=get_plugin_manager(), sink=target,
+                          layout=layout)
         initial = session.mode.current()
         if target is not None and initial != spec.mode:
             target.metrics[INITIAL_MODE] = initial  # an adaptive mode's first sub-mode

@@ -6,6 +6,8 @@ so each of them looks at the same, realistic requests.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from hrtml_core.graph import SubtaskGraph, standard_subtasks
 from hrtml_core.graph.subtask import Status
 from hrtml_core.kitchen import Event, EventKind, Kitchen, load_layout
@@ -40,29 +42,28 @@ def sample_situation(kind: RequestKind, layout: str | Layout = "easy",
     """
     s = base_situation(layout)
     if kind == RequestKind.GENERATE_GRAPH:
-        s.graph = None
-    elif kind in (RequestKind.CLASSIFY, RequestKind.REVISE):
-        s.message = SAMPLE_MESSAGES.get(query_type, SAMPLE_MESSAGES[1])
-        s.history = [f"human: {s.message}"]
-        s.query_type = query_type if kind == RequestKind.REVISE else None
-    elif kind == RequestKind.JUDGE:
-        _robot_picked_an_onion(s)
+        return replace(s, graph=None)
+    if kind in (RequestKind.CLASSIFY, RequestKind.REVISE):
+        message = SAMPLE_MESSAGES.get(query_type, SAMPLE_MESSAGES[1])
+        return replace(s, message=message, history=[f"human: {message}"],
+                       query_type=query_type if kind == RequestKind.REVISE else None)
+    if kind == RequestKind.JUDGE:
+        return _robot_picked_an_onion(s)
     return s
 
 
-def _robot_picked_an_onion(s: Situation) -> None:
+def _robot_picked_an_onion(s: Situation) -> Situation:
     graph = s.graph
     assert graph is not None
     get_onion = next(t for t in graph.ready() if t.item == "onion")
     graph.update(get_onion.id, status=Status.EXECUTING, assignee="robot")
-    s.assigned = {"robot": get_onion.id, "human": None}
-    s.free = ("human",)
     chefs = list(s.state.chefs)
-    s.previous = s.state
     chefs[s.robot] = chefs[s.robot]._replace(held="onion")
-    s.state = s.state._replace(chefs=tuple(chefs))
     dispenser = min(get_onion.targets)
-    s.events = [Event(s.state.timestep, EventKind.PICKED, s.robot, dispenser, "onion")]
+    return replace(s, assigned={"robot": get_onion.id, "human": None}, free=("human",),
+                   previous=s.state, state=s.state._replace(chefs=tuple(chefs)),
+                   events=[Event(s.state.timestep, EventKind.PICKED, s.robot, dispenser,
+                                 "onion")])
 
 
 __all__ = ["SAMPLE_MESSAGES", "base_situation", "sample_situation"]

@@ -9,7 +9,18 @@ from hrtml_core.framework.humans import HumanView, ScriptedHuman
 from hrtml_core.graph import SubtaskGraph, standard_subtasks
 from hrtml_core.kitchen import Kitchen, load_layout
 from hrtml_core.planning.costs import cost_table
+from hrtml_core.plugins import HrtmlPluginManager, get_plugin_manager
 from hrtml_core.reasoning.requests import Situation
+
+_BUILT_IN: HrtmlPluginManager | None = None
+
+
+def built_in_pm() -> HrtmlPluginManager:
+    """A plugin manager with the built-in plugins only (no entry points), shared by tests."""
+    global _BUILT_IN
+    if _BUILT_IN is None:
+        _BUILT_IN = get_plugin_manager(load_entry_points=False)
+    return _BUILT_IN
 
 
 class Follower(ScriptedHuman):
@@ -21,13 +32,14 @@ class Follower(ScriptedHuman):
         self.agent = RobotAgent(lay, AStarPlanner(), 1 - lay.robot, seed=7)
 
     def act(self, view: HumanView) -> str:
-        sid = view.suggested.id if view.suggested is not None else None
-        robot = [s for s in view.graph.subtasks if s.assignee == "robot"] if view.graph else []
+        # The plan on screen says who is on what: the Manager's pick for the human is the
+        # node assigned to "human" (the private `view.suggested` is shown only with an
+        # instruction).
+        graph = view.graph
+        mine = [s for s in graph.subtasks if s.assignee == "human"] if graph else []
+        robot = [s for s in graph.subtasks if s.assignee == "robot"] if graph else []
         others = tuple(robot[0].targets) if robot else ()
-        if view.graph is not None and sid is not None and sid in view.graph and \
-                view.graph.get(sid).assignee == "human":
-            return self.agent.act(view.state, view.graph, sid, others)
-        return self.agent.act(view.state, view.graph, None, others)
+        return self.agent.act(view.state, graph, mine[0].id if mine else None, others)
 
 
 def start_situation(layout_name: str = "easy") -> Situation:

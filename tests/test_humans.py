@@ -25,6 +25,7 @@ from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import Kitchen, load_layout
 from hrtml_core.plugins import get_plugin_manager, registry
 from hrtml_core.store import Store
+from helpers import built_in_pm
 
 LAYOUTS = ("easy", "medium", "hard", "cramped_room")
 MODES = ("inactive", "passive", "active", "superactive")
@@ -36,7 +37,7 @@ def trial(model: str, layout: str = "easy", mode: str = "inactive", seed: int = 
     lay = load_layout(layout)
     human = human or build_human(model, lay, seed, params)
     session = Session(SessionConfig(layout=layout, mode=mode, human=model, seed=seed), human,
-                      store=store)
+                      pm=built_in_pm(), sink=store)
     return session, session.run(), human
 
 
@@ -177,7 +178,9 @@ def test_no_model_reads_suggested_unless_the_instruction_is_shown(model, mode):
 
 def test_follower_acts_on_suggested_only_when_it_was_shown():
     lay = load_layout("easy")
-    session = Session(SessionConfig(layout="easy", mode="inactive"), GreedyHuman(lay, 0, 0))
+    session = Session(SessionConfig(layout="easy", mode="inactive"), GreedyHuman(lay, 0, 0),
+                      pm=built_in_pm())
+    session.start()
     view = session.human_view()
     target = view.graph.ready()[-1]
     follower = FollowerHuman(lay, 1 - lay.robot, 0)
@@ -207,7 +210,8 @@ def test_sim_is_deterministic_per_seed():
 def test_reading_robot_messages_costs_ticks():
     lay = load_layout("easy")
     sim = SimHuman(lay, 1 - lay.robot, 0, {"skill": 1.0, "reading_ticks": 3})
-    session = Session(SessionConfig(layout="easy", mode="inactive"), sim)
+    session = Session(SessionConfig(layout="easy", mode="inactive"), sim, pm=built_in_pm())
+    session.start()
     view = session.human_view()
     sim.hear(RobotMessage(0, "reply", "Okay."))
     assert [sim.act(view) for _ in range(3)] == ["stay"] * 3 and sim.lost_ticks == 3
@@ -270,7 +274,8 @@ def test_every_initiative_phrasing_is_understood_by_the_coordinator(layout):
 
 def test_initiative_requests_wait_for_their_situation():
     lay = load_layout("cramped_room")
-    view = Session(SessionConfig(layout="cramped_room"), GreedyHuman(lay, 0, 0)).human_view()
+    view = Session(SessionConfig(layout="cramped_room"), GreedyHuman(lay, 0, 0),
+                   pm=built_in_pm()).human_view()
     assert not WHEN["pot_full"](view) and not WHEN["soup_ready"](view)
     sim = SimHuman(lay, 1 - lay.robot, 0, {"initiative": 1.0})
     said = [sim.initiate(replace(view, tick=t)) for t in range(40)]

@@ -7,6 +7,8 @@ OpenAI client to a `ThreadingHTTPServer` on 127.0.0.1 that the test starts
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import importlib.util
 import json
 import os
@@ -14,7 +16,7 @@ import sys
 import time
 
 import pytest
-from helpers import start_situation as situation
+from helpers import built_in_pm, start_situation as situation
 from hrtml_plugins.llm_backends import litellm_backend
 from hrtml_plugins.llm_backends.litellm_backend import (
     BackendNotReady,
@@ -181,7 +183,7 @@ def test_the_reasoner_deadline_cuts_a_call_shorter_than_the_backend_timeout(serv
     server.add(Reply.chat('{"query_type": 2}', delay=10))
     r = reasoner(stub_backend(server, timeout=30), deadlines={RequestKind.CLASSIFY: 0.5})
     s = situation()
-    s.message = "I will get the onions"
+    s = replace(s, message="I will get the onions")
     start = time.perf_counter()
     result = r.call(RequestKind.CLASSIFY, s)
     assert time.perf_counter() - start < 2
@@ -199,7 +201,7 @@ def test_a_server_without_json_schema_gets_json_mode_and_it_is_remembered(server
     server.add(no_schema, no_schema, no_schema)
     backend = stub_backend(server)
     s = situation()
-    s.message = "I prefer to get the onions"
+    s = replace(s, message="I prefer to get the onions")
     r = reasoner(backend)
     first = r.call(RequestKind.CLASSIFY, s)
     second = r.call(RequestKind.CLASSIFY, s)
@@ -222,7 +224,7 @@ def test_a_format_the_server_rejects_entirely_is_sent_without_response_format(se
     server.add(plain_only, plain_only, plain_only)
     backend = stub_backend(server)
     s = situation()
-    s.message = "add a step"
+    s = replace(s, message="add a step")
     result = reasoner(backend).call(RequestKind.CLASSIFY, s)
     assert result.answer == Classification(query_type=1)
     assert len(server.requests) == 3 and "response_format" not in server.requests[2].body
@@ -275,7 +277,7 @@ def test_a_session_with_a_failing_server_falls_back_and_logs_every_call(server, 
     store = Store(tmp_path / "s.db")
     backend = stub_backend(server, timeout=5)
     session = Session(SessionConfig(layout="easy", mode="passive", seconds=5), ScriptedHuman(),
-                      store=store, backend=backend)
+                      pm=built_in_pm(), sink=store, backend=backend)
     summary = session.run()
     assert summary.status == "finished" and summary.calls and summary.fallbacks == summary.calls
     calls = store.backend_calls(summary.trial_id)

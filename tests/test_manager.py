@@ -11,7 +11,7 @@ from hrtml_core.graph.recipes import standard_subtasks
 from hrtml_core.kitchen import Event, EventKind, Kitchen, load_layout
 from hrtml_core.planning.costs import cost_table
 from hrtml_core.reasoning.caller import Reasoner
-from hrtml_core.reasoning.requests import Situation
+from hrtml_core.reasoning.requests import RequestKind, Situation
 
 
 class World:
@@ -38,7 +38,12 @@ class World:
         self.state = self.state._replace(chefs=tuple(chefs))
 
     def assign(self):
-        return self.manager.assign(self.graph, self.situation())
+        """One ASSIGN round as the Session runs it: prepare, ask, apply."""
+        asked = self.manager.prepare(self.graph, self.situation())
+        if asked is None:
+            return None
+        return self.manager.finish(self.graph, self.manager.reasoner.call(
+            RequestKind.ASSIGN, asked), asked)
 
     def event(self, role: str, kind: EventKind, position: int, item: str | None):
         return Event(self.state.timestep, kind, self.manager.index(role), position, item)
@@ -121,14 +126,14 @@ def test_status_from_events_and_readiness():
     put = next(s for s in w.graph.subtasks if a.robot.id in s.parents)
     assert put.status == Status.READY_TO_EXECUTE
     assert any(c.subtask == put.id and c.new == "READY_TO_EXECUTE" for c in changes)
-    assert w.manager.assigned["robot"] is None
+    assert w.manager.assigned_to("robot") is None
 
 
 def test_human_doing_another_subtask_is_noticed():
     w = World()
-    w.manager.assign(w.graph, w.situation())
-    suggested = w.manager.assigned["human"]
-    robot_task = w.manager.assigned["robot"]
+    w.assign()
+    suggested = w.manager.assigned_to("human")
+    robot_task = w.manager.assigned_to("robot")
     other = next(s for s in w.graph.ready() if s.id not in (suggested, robot_task))
     # The human picks a dish?  No: it picks an onion, finishing another ready get-onion.
     onion = other.targets[0]
@@ -144,20 +149,22 @@ def test_human_doing_another_subtask_is_noticed():
 def test_overdue_subtask_is_failed_and_reassigned():
     w = World()
     w.assign()
-    sid = w.manager.assigned["robot"]
-    planned = w.manager.planned["robot"]
+    sid = w.manager.assigned_to("robot")
+    planned = w.manager.planned_cost("robot")
     for _ in range(overdue_limit(planned) + 1):
         changes = w.manager.observe(w.graph, [], w.state)
-    assert any(c.subtask == sid and c.new == "FAILURE" and "overdue" in c.note for c in changes)
-    assert w.manager.assigned["robot"] is None
-    assert w.graph.get(sid).status == Status.READY_TO_EXECUTE
+    # The change says what the subtask really became (back in the pool), and why.
+    release = [c for c in changes if c.subtask == sid]
+    assert release and release[0].note.startswith("failed: overdue")
+    assert release[0].new == w.graph.get(sid).status.value == "READY_TO_EXECUTE"
+    assert w.manager.assigned_to("robot") is None
     assert w.assign().robot is not None
 
 
 def test_subtask_impossible_with_held_item_is_released():
     w = World()
     w.assign()
-    sid = w.manager.assigned["robot"]
+    sid = w.manager.assigned_to("robot")
     w.hold("robot", "dish")
     changes = w.manager.observe(w.graph, [], w.state)
     assert any(c.subtask == sid and "no longer possible" in c.note for c in changes)
@@ -172,3 +179,33 @@ def test_judge_agrees_with_events(name):
     ev = w.event("robot", EventKind.PICKED, onion, "onion")
     w.manager.observe(w.graph, [ev], w.state, w.situation())
     assert w.manager.disagreements == []
+
+
+def test_a_released_emergency_reports_that_it_stays_urgent():
+    w = World()
+    cell = w.layout.free_cells[-1]
+    w.graph.apply(AddEmergency(subtask=Subtask(
+        id=w.graph.next_id(), name="Move out of the way", task_type=TaskType.MOVING,
+        destination=list(cell))))
+    w.assign()
+    sid = w.manager.assigned_to("robot")
+    assert w.graph.get(sid).status == Status.EMERGENCY
+    [change] = w.manager.release(w.graph, "robot", "failed: test")
+    assert change.new == "EMERGENCY" and change.note == "failed: test"
+
+
+def test_did_another_subtask_note_lands_on_the_release_not_the_success():
+    w = World()
+    a = w.assign()
+    mine = a.human.id
+    other = next(s for s in w.graph.ready() if s.id not in (mine, a.robot.id)
+                 and s.item == a.human.item) if any(
+        s.item == a.human.item for s in w.graph.ready() if s.id not in (mine, a.robot.id)
+    ) else None
+    if other is None:
+        pytest.skip("no second subtask of the same item on this layout")
+    onion = min(other.targets)
+    changes = w.manager.observe(w.graph, [w.event("human", EventKind.PICKED, onion,
+                                                  other.item)], w.state)
+    success = [c for c in changes if c.new == "SUCCESS"]
+    assert success and all("instead" not in c.note for c in success)

@@ -34,6 +34,7 @@ from hrtml_core.plugins import PluginError, get_plugin_manager, registry
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.context import build_context
 from hrtml_core.reasoning.requests import RESPONSE_MODELS, RequestKind
+from helpers import built_in_pm
 
 LAYOUTS = ["easy", "medium", "hard", "cramped_room", "counter_circuit", "forced_coordination"]
 runner = CliRunner()
@@ -196,7 +197,8 @@ def test_session_uses_the_prompt_folder(tmp_path: Path) -> None:
             return super().complete(request)
 
     # building the session asks for the first graph, rendered from the folder's prompts
-    Session(SessionConfig(layout="easy", prompts=str(d)), ScriptedHuman(), backend=Spy())
+    Session(SessionConfig(layout="easy", prompts=str(d)), ScriptedHuman(), pm=built_in_pm(),
+            backend=Spy()).start()
     assert seen and "MARKER-7" in seen[0]
 
 

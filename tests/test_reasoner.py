@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import json
 import time
+from dataclasses import replace
 
 import pytest
 from helpers import start_situation as situation
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
+from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import (
     AssignmentAnswer,
@@ -17,7 +19,7 @@ from hrtml_core.reasoning.requests import (
 )
 
 
-class Scripted:
+class Scripted(BackendBase):
     """A backend that returns what it is told, in order, and keeps the requests."""
 
     name = "scripted"
@@ -88,7 +90,7 @@ def test_hanging_backend_is_cut_off_at_the_deadline():
     reasoner = Reasoner(backend, fallback=RulesBackend(),
                         deadlines={RequestKind.CLASSIFY: 0.2})
     s = situation()
-    s.message = "I will get the onions"
+    s = replace(s, message="I will get the onions")
     start = time.perf_counter()
     result = reasoner.call(RequestKind.CLASSIFY, s)
     assert time.perf_counter() - start < 2
@@ -99,7 +101,6 @@ def test_hanging_backend_is_cut_off_at_the_deadline():
 @pytest.mark.parametrize("kind", list(RequestKind))
 def test_rules_backend_answers_every_kind_validly(kind):
     s = situation()
-    s.message = "I'll take care of the dishes"
-    s.query_type = 2
+    s = replace(s, message="I'll take care of the dishes", query_type=2)
     result = Reasoner(RulesBackend()).call(kind, s)
     assert result.record.outcome == "ok" and not result.record.fallback

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from helpers import Follower
+from helpers import built_in_pm, Follower
 from hrtml_plugins.llm_backends.replay import ReplayBackend, ReplayError, ReplayExhausted
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
@@ -22,8 +22,8 @@ def play(db, backend=None):
     human = Follower("easy", messages={5: "I prefer to get the onions",
                                        90: "can you bring the dishes"})
     store = Store(db)
-    session = Session(SessionConfig(layout="easy", mode="passive"), human, store=store,
-                      backend=backend)
+    session = Session(SessionConfig(layout="easy", mode="passive"), human, pm=built_in_pm(),
+                      sink=store, backend=backend)
     summary = session.run()
     return session, summary, store
 

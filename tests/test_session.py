@@ -10,7 +10,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from helpers import Follower
+from helpers import built_in_pm, Follower
 
 from hrtml_core.framework.humans import ScriptedHuman
 from hrtml_core.framework.session import Session, SessionConfig
@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def run(layout="easy", mode="passive", human=None, store=None, **kw):
     session = Session(SessionConfig(layout=layout, mode=mode, **kw),
-                      human or Follower(layout), store=store)
+                      human or Follower(layout), pm=built_in_pm(), sink=store)
     return session, session.run()
 
 
@@ -49,24 +49,25 @@ def test_handoff_message_changes_what_the_robot_does_next(tmp_path):
     message = f"you put the onions on counter {counter.id} and I take them to the pot"
     human = ScriptedHuman(messages={0: message})
     store = Store(tmp_path / "h.db")
-    session = Session(SessionConfig(layout="easy", mode="passive"), human, store=store)
+    session = Session(SessionConfig(layout="easy", mode="passive"), human, pm=built_in_pm(),
+                      sink=store)
     for _ in range(60):
         session.tick()
     graph = session.coordinator.graph
     names = [s.name for s in graph.subtasks]
     assert f"Put onion on counter {counter.id}" in names
-    events = [e for e in session.store.events(session.trial_id) if e.kind == "placed"]
+    events = [e for e in store.events(session.trial_id) if e.kind == "placed"]
     assert any(e.chef == lay.robot and e.position == counter.id and e.item == "onion"
                for e in events)
     assert not any(e.chef == lay.robot and e.kind == "added_to_pot"
-                   for e in session.store.events(session.trial_id))
+                   for e in store.events(session.trial_id))
     msgs = store.messages(session.trial_id)
     assert msgs[0].sender == "human" and msgs[1].sender == "robot"
 
 
 def test_unclear_message_pauses_until_answered():
     human = ScriptedHuman(messages={3: "hmm"}, answers=[])
-    session = Session(SessionConfig(layout="easy", mode="passive"), human)
+    session = Session(SessionConfig(layout="easy", mode="passive"), human, pm=built_in_pm())
     for _ in range(3):
         session.tick()
     session.tick()
@@ -98,8 +99,9 @@ def test_a_killed_trial_keeps_every_tick_up_to_the_kill(tmp_path):
         from hrtml_core.framework.session import Session, SessionConfig
         from hrtml_core.store import Store
         store = Store({str(db)!r})
+        from hrtml_core.plugins import get_plugin_manager
         s = Session(SessionConfig(layout="cramped_room", mode="passive"), ScriptedHuman(),
-                    store=store, on_tick=lambda s: (print(s.state.timestep - 1, flush=True),
+                    pm=get_plugin_manager(load_entry_points=False), sink=store, on_tick=lambda s: (print(s.state.timestep - 1, flush=True),
                                                     __import__("time").sleep(0.01)))
         s.run()
     """)

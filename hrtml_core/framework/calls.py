@@ -15,28 +15,43 @@ from __future__ import annotations
 
 import concurrent.futures
 import math
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
+
+from hrtml_core.reasoning.caller import Reasoner
 
 
 @dataclass
 class _Pending:
     label: str
     done: Callable[[Any], None]
+    work: Callable[[], Any] | None = None
+    """Set for calls that run on the executor (wall clock)."""
     future: concurrent.futures.Future | None = None
     result: Any = None
     due_tick: int = 0
 
 
 class CallRunner:
-    def __init__(self, inline: bool, virtual_clock: bool, tick_seconds: float) -> None:
-        self.inline = inline
+    """Runs a session's calls beside its loop, on the reasoner's one executor.
+
+    Calls of a session are answered in the order they were asked: on the wall
+    clock, one call of the runner is on the executor at a time and the next is
+    handed over as soon as it finishes.
+    """
+
+    def __init__(self, reasoner: Reasoner, virtual_clock: bool, tick_seconds: float) -> None:
+        self.reasoner = reasoner
+        self.inline = reasoner.inline
         self.virtual = virtual_clock
         self.tick_seconds = tick_seconds
         self._pending: list[_Pending] = []
-        self._pool: concurrent.futures.ThreadPoolExecutor | None = None
+        self._queue: list[_Pending] = []
+        self._lock = threading.Lock()
+        self._running = False
 
     def busy(self, label: str) -> bool:
         return any(p.label == label for p in self._pending)
@@ -56,22 +71,43 @@ class CallRunner:
             else:
                 self._pending.append(_Pending(label, done, result=result, due_tick=tick + lag))
             return
-        if self._pool is None:
-            # One worker: calls of a session are answered in the order they were asked.
-            self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="hrtml-call")
-        self._pending.append(_Pending(label, done, future=self._pool.submit(work)))
+        pending = _Pending(label, done, work=work)
+        self._pending.append(pending)
+        with self._lock:
+            self._queue.append(pending)
+            self._launch_next()
+
+    def _launch_next(self) -> None:
+        """Hand the next queued call to the executor (the lock is held)."""
+        if self._running or not self._queue:
+            return
+        pending = self._queue.pop(0)
+        self._running = True
+        pending.future = self.reasoner.executor().submit(self.reasoner.beside_loop,
+                                                         pending.work)
+        pending.future.add_done_callback(self._finished)
+
+    def _finished(self, _future: concurrent.futures.Future) -> None:
+        with self._lock:
+            self._running = False
+            self._launch_next()
 
     def poll(self, tick: int) -> None:
         """Apply every answer that has arrived (wall clock) or fallen due (virtual clock)."""
         ready, waiting = [], []
         for p in self._pending:
-            arrived = p.future.done() if p.future is not None else p.due_tick <= tick
+            if p.work is not None:
+                arrived = p.future is not None and p.future.done()
+            else:
+                arrived = p.due_tick <= tick
             (ready if arrived else waiting).append(p)
         self._pending = waiting
         for p in ready:
             p.done(p.future.result() if p.future is not None else p.result)
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = None
+        """Drop calls not yet started; the reasoner's executor is closed with the reasoner."""
+        with self._lock:
+            for p in self._queue:
+                p.work = None
+            self._queue.clear()

@@ -92,3 +92,60 @@ class LLMCapability:
     def value(self) -> float:
         return round(0.5 * self.validity.value + 0.2 * self.speed.value
                      + 0.3 * self.acceptance.value, 4)
+
+
+READING_WINDOW = 3
+"""Ticks after a robot message in which standing still is put down to reading it."""
+
+
+@dataclass
+class Estimates:
+    """The estimates a session keeps for its mode: T, C_h, C_l and what talk costs.
+
+    Standing still just after a robot message is the message's cost (reading),
+    not the human's lack of skill, so it counts toward `interruption` instead.
+    """
+
+    task: float
+    human: HumanCapability = field(default_factory=HumanCapability)
+    llm: LLMCapability = field(default_factory=LLMCapability)
+    interruption: Rate = field(default_factory=lambda: Rate(0.2, weight=8))
+    """Share of post-message ticks the human stood still."""
+    _last_message_tick: int = -10**6
+    _robot_spoke: bool = False
+
+    @classmethod
+    def for_layout(cls, layout: Layout) -> Estimates:
+        return cls(task=task_complexity(layout))
+
+    def robot_spoke(self, tick: int) -> None:
+        self._last_message_tick = tick
+        self._robot_spoke = True
+
+    def human_ticked(self, tick: int, graph, changes, action: str, task: int | None,
+                     planned: int, shown_for: int | None) -> bool:
+        """Learn from the tick that ended at `tick`; True when the shown instruction's
+        subtask (`shown_for`) was settled by a subtask the human finished."""
+        still = action == "stay"
+        if tick - 1 - self._last_message_tick <= READING_WINDOW and self._robot_spoke:
+            self.interruption.add(1.0 if still else 0.0)
+        else:
+            self.human.tick(task is not None, still)
+        settled = False
+        for change in changes:
+            if change.chef != "human" or change.new != "SUCCESS":
+                continue
+            if change.subtask == task and change.subtask in graph:
+                self.human.finished(planned, graph.get(change.subtask).running_time)
+            if shown_for is not None and not settled:
+                self.human.followed(change.subtask == shown_for)
+                settled = True
+        return settled
+
+    def stats(self) -> dict[str, float]:
+        return {"task": self.task, "human": self.human.value, "llm": self.llm.value,
+                "interruption": round(self.interruption.value, 4)}
+
+    def summary(self) -> dict[str, float]:
+        return {"task": self.task, "human_capability": self.human.value,
+                "llm_capability": self.llm.value}

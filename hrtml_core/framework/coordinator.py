@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from hrtml_core.graph.graph import GraphError, SubtaskGraph
 from hrtml_core.graph.revisions import Revision
@@ -73,8 +73,7 @@ class Coordinator:
     # ------------------------------------------------------------- graphs --
     def start_order(self, situation: Situation) -> SubtaskGraph:
         """Build the graph for the current order, keeping the human's notes."""
-        situation.graph = None
-        answer = self._call(RequestKind.GENERATE_GRAPH, situation)
+        answer = self._call(RequestKind.GENERATE_GRAPH, replace(situation, graph=None))
         assert isinstance(answer, GraphAnswer)
         subtasks = [s.model_copy(update={"status": Status.UNKNOWN, "assignee": None,
                                           "running_time": 0}) for s in answer.subtasks]
@@ -103,7 +102,8 @@ class Coordinator:
         wait for this soup to leave the pot. It is served after this one.
         """
         return Situation(layout=situation.layout, state=situation.state,
-                         costs=situation.costs, order=order, robot=situation.robot)
+                         costs=situation.costs, order=order, robot=situation.robot,
+                         ticks_total=situation.ticks_total)
 
     def add_lookahead(self, answer: GraphAnswer, order) -> bool:
         """Fit the next soup's graph into the current one (new ids, pot, serving order)."""
@@ -185,24 +185,22 @@ class Coordinator:
             if _NO.match(text):
                 return Reply("Okay, we keep the plan as it is.", "ack")
         message = text
+        history = situation.history
         if self.pending_question is not None and _NO.match(text):
             self.pending_question = None
             return Reply("Okay, never mind.", "ack")
         if self.pending_question is not None:
-            situation.history = [*situation.history, f"human: {self.pending_question}",
-                                 "robot: (asked to clarify)"]
+            history = [*history, f"human: {self.pending_question}", "robot: (asked to clarify)"]
             message = f"{self.pending_question} ({text})"
             self.pending_question = None
-        situation.message = message
-        situation.graph = self.graph
+        situation = replace(situation, message=message, history=history, graph=self.graph)
         cls = self._call(RequestKind.CLASSIFY, situation)
         assert isinstance(cls, Classification)
         if cls.query_type == 0:
             self.pending_question = message
             return Reply(cls.question or "Could you say that another way?", "question",
                          query_type=0, awaiting=True)
-        situation.query_type = cls.query_type
-        answer = self._call(RequestKind.REVISE, situation)
+        answer = self._call(RequestKind.REVISE, replace(situation, query_type=cls.query_type))
         assert isinstance(answer, RevisionAnswer)
         try:
             changes = self.apply(list(answer.revisions))
@@ -213,8 +211,13 @@ class Coordinator:
                      revisions=list(answer.revisions))
 
     def suggest(self, situation: Situation) -> Reply | None:
-        """A proactive suggestion; the next human message accepts or drops it."""
-        situation.graph = self.graph
+        """A proactive suggestion; the next human message accepts or drops it.
+
+        Asked about `situation.graph` when the caller gives one (a snapshot, for a call
+        beside the loop), else about the current graph.
+        """
+        if situation.graph is None:
+            situation = replace(situation, graph=self.graph)
         answer = self._call(RequestKind.SUGGEST, situation)
         assert isinstance(answer, SuggestionAnswer)
         text = " ".join(t for t in (answer.coordinator_suggestion,

@@ -9,7 +9,7 @@ verdicts are compared with the events and disagreements are logged.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from hrtml_core.framework.instructions import cost_from
 from hrtml_core.framework.monitor import arrived, finishes
@@ -51,15 +51,18 @@ class Assignment:
 
 @dataclass
 class Manager:
+    """Owns who is on what: read it through `assigned_to`/`assignments`, change it through
+    `prepare`/`finish`, `release`, `forget_missing` and `reset`."""
+
     reasoner: Reasoner
     robot: int = 0
     record: Callable[[CallRecord], None] = lambda r: None
     use_judge: bool = False
     """Also ask the backend to judge status (HRT-ML's way); disagreements are logged."""
-    assigned: dict[str, int | None] = field(default_factory=lambda: {"robot": None,
-                                                                      "human": None})
-    planned: dict[str, int] = field(default_factory=lambda: {"robot": 0, "human": 0})
     disagreements: list[str] = field(default_factory=list)
+    _assigned: dict[str, int | None] = field(default_factory=lambda: {"robot": None,
+                                                                       "human": None})
+    _planned: dict[str, int] = field(default_factory=lambda: {"robot": 0, "human": 0})
     _best_cost: dict[str, int] = field(default_factory=dict)
     _progress_tick: dict[str, int] = field(default_factory=dict)
 
@@ -69,48 +72,57 @@ class Manager:
     def index(self, role: str) -> int:
         return self.robot if role == "robot" else 1 - self.robot
 
-    def reset(self) -> None:
-        """A new graph: nobody has a subtask of it yet."""
-        self.assigned = {"robot": None, "human": None}
+    # ------------------------------------------------------------- reading --
+    def assigned_to(self, role: str) -> int | None:
+        """The subtask id a chef is on, or None."""
+        return self._assigned[role]
+
+    def assignments(self) -> dict[str, int | None]:
+        """Subtask id per role (a copy)."""
+        return dict(self._assigned)
+
+    def planned_cost(self, role: str) -> int:
+        """What the chef's current subtask was expected to cost, in ticks, when assigned."""
+        return self._planned[role]
 
     def free(self) -> tuple[Chef, ...]:
-        return tuple(r for r in ROLES if self.assigned[r] is None)
+        return tuple(r for r in ROLES if self._assigned[r] is None)
 
     def human_stale(self, tick: int) -> bool:
         """The human has a subtask but has not moved toward it for a while."""
-        return self.assigned["human"] is not None and \
+        return self._assigned["human"] is not None and \
             tick - self._progress_tick.get("human", tick) >= STALE_TICKS
 
-    # ---------------------------------------------------------- assigning --
-    def assign(self, graph: SubtaskGraph, situation: Situation) -> Assignment | None:
-        """Ask for subtasks for the free chefs and apply the answer (waits for it)."""
-        if self.prepare(graph, situation) is None:
-            return None
-        result = self.reasoner.call(RequestKind.ASSIGN, situation)
-        return self.finish(graph, result, situation)
+    # ------------------------------------------------------------ changing --
+    def reset(self) -> None:
+        """A new graph: nobody has a subtask of it yet."""
+        self._assigned = {"robot": None, "human": None}
 
+    def forget_missing(self, graph: SubtaskGraph) -> None:
+        """Drop assignments to subtasks the graph no longer has (a soup was served)."""
+        for role in ROLES:
+            if self._assigned[role] not in graph:
+                self._assigned[role] = None
+
+    # ---------------------------------------------------------- assigning --
     def prepare(self, graph: SubtaskGraph, situation: Situation) -> Situation | None:
-        """Fill the situation for an ASSIGN request; None when nobody needs a subtask."""
+        """The situation for an ASSIGN request; None when nobody needs a subtask."""
         free = self.free()
         if not free or not graph.ready():
             return None
-        situation.graph = graph
-        situation.free = free
-        situation.assigned = dict(self.assigned)
-        return situation
+        return replace(situation, graph=graph, free=free, assigned=dict(self._assigned))
 
     def finish(self, graph: SubtaskGraph, result, situation: Situation) -> Assignment | None:
         """Apply an ASSIGN answer to the graph as it is now (it may have changed)."""
         self.record(result.record)
         answer = result.answer
         assert isinstance(answer, AssignmentAnswer)
-        if answer.robot_subtask is None and self.assigned["robot"] is None \
+        if answer.robot_subtask is None and self._assigned["robot"] is None \
                 and self.human_stale(situation.state.timestep) and \
                 self.reasoner.inline:
             # Keep the robot busy: the human is not doing its subtask, so it is free to take.
             self.release(graph, "human")
-            situation.free = self.free()
-            situation.assigned = dict(self.assigned)
+            situation = replace(situation, free=self.free(), assigned=dict(self._assigned))
             result = self.reasoner.call(RequestKind.ASSIGN, situation)
             self.record(result.record)
             answer = result.answer
@@ -124,7 +136,7 @@ class Manager:
                          ) -> Assignment | None:
         picks: dict[str, Subtask | None] = {"robot": None, "human": None}
         for role, sid in (("robot", answer.robot_subtask), ("human", answer.human_subtask)):
-            if sid is None or self.assigned[role] is not None or sid not in graph:
+            if sid is None or self._assigned[role] is not None or sid not in graph:
                 continue
             node = graph.get(sid)
             if node.status not in OPEN_STATUSES or node.assignee is not None:
@@ -132,9 +144,9 @@ class Manager:
             chef = state.chefs[self.index(role)]
             status = Status.EMERGENCY if node.status == Status.EMERGENCY else Status.EXECUTING
             graph.update(sid, status=status, assignee=role, running_time=0)
-            self.assigned[role] = sid
-            self.planned[role] = cost_from(node, chef.cell, costs) or 0
-            self._best_cost[role] = self.planned[role]
+            self._assigned[role] = sid
+            self._planned[role] = cost_from(node, chef.cell, costs) or 0
+            self._best_cost[role] = self._planned[role]
             self._progress_tick[role] = state.timestep
             picks[role] = node
         if picks["robot"] is None and picks["human"] is None:
@@ -142,24 +154,25 @@ class Manager:
         return Assignment(picks["robot"], picks["human"],
                           answer.instruction if picks["human"] else "", record)
 
-    def release(self, graph: SubtaskGraph, role: str, status: Status = Status.READY_TO_EXECUTE
-                ) -> list[StatusChange]:
-        """Take a chef's subtask back (failed, overdue, or the chef did something else)."""
-        sid = self.assigned[role]
-        self.assigned[role] = None
+    def release(self, graph: SubtaskGraph, role: str, note: str = "") -> list[StatusChange]:
+        """Take a chef's subtask back (failed, overdue, or the chef did something else).
+
+        The subtask goes back to the pool: ready again once its parents are done, a
+        temporary one staying urgent. The change reports the status it really gets.
+        """
+        sid = self._assigned[role]
+        self._assigned[role] = None
         if sid is None or sid not in graph:
             return []
         node = graph.get(sid)
         old = node.status
         if node.status == Status.SUCCESS:
             return []
-        temporary = old == Status.EMERGENCY
-        # Back to the pool: ready again once its parents are done (a temporary one stays urgent).
         graph.update(sid, assignee=None, running_time=0,
-                     status=Status.EMERGENCY if temporary else Status.UNKNOWN)
+                     status=Status.EMERGENCY if old == Status.EMERGENCY else Status.UNKNOWN)
         graph.refresh()
-        changes = [StatusChange(sid, node.name, old.value, status.value, role)]
-        return changes
+        return [StatusChange(sid, node.name, old.value, graph.get(sid).status.value, role,
+                             note)]
 
     # --------------------------------------------------------- monitoring --
     def observe(self, graph: SubtaskGraph, events: list[Event], state: KitchenState,
@@ -169,7 +182,7 @@ class Manager:
         done_by_events: list[int] = []
         judging = self.use_judge and situation is not None and any(
             e.chef is not None for e in events)
-        before = (graph.copy(), dict(self.assigned)) if judging else None
+        before = (graph.copy(), dict(self._assigned)) if judging else None
         for event in events:
             if event.chef is None:
                 continue
@@ -184,7 +197,7 @@ class Manager:
             if event.kind == EventKind.ADDED_TO_POT:
                 self._narrow_pot(graph, event.position, node.soup)
         for role in ROLES:
-            sid = self.assigned[role]
+            sid = self._assigned[role]
             if sid is None or sid not in graph:
                 continue
             node = graph.get(sid)
@@ -199,22 +212,18 @@ class Manager:
                 self._best_cost[role] = now_cost
                 self._progress_tick[role] = state.timestep
             if node.task_type != TaskType.MOVING and not feasible(node, chef.held, graph.layout):
-                change = self.release(graph, role)
-                for c in change:
-                    c.note = "no longer possible with what the chef holds"
-                changes += change
-            elif node.running_time > overdue_limit(self.planned[role]):
-                change = self.release(graph, role, Status.FAILURE)
-                for c in change:
-                    c.note = f"overdue after {node.running_time} ticks"
-                changes += change
+                changes += self.release(graph, role,
+                                        "no longer possible with what the chef holds")
+            elif node.running_time > overdue_limit(self._planned[role]):
+                changes += self.release(graph, role,
+                                        f"failed: overdue after {node.running_time} ticks")
         if before is not None and situation is not None:
             self._judge(before[0], before[1], events, situation, done_by_events)
         return changes
 
     def _match(self, graph: SubtaskGraph, role: str, event: Event) -> Subtask | None:
         """The subtask this chef's event finishes: its own first, then any other open one."""
-        mine = self.assigned[role]
+        mine = self._assigned[role]
         if mine is not None and mine in graph and finishes(event, graph.get(mine)):
             return graph.get(mine)
         active = OPEN_STATUSES | {Status.EXECUTING}
@@ -259,13 +268,12 @@ class Manager:
                                 role)]
         # Whoever was on it is free again; if the other chef had it, it loses it.
         for r in ROLES:
-            if self.assigned[r] == node.id:
-                self.assigned[r] = None
-        mine = self.assigned[role]
+            if self._assigned[r] == node.id:
+                self._assigned[r] = None
+        mine = self._assigned[role]
         if mine is not None and mine != node.id:
             # The chef did another ready subtask than the one suggested: give that one back.
-            changes += self.release(graph, role)
-            changes[-1].note = f"did subtask {node.id} instead"
+            changes += self.release(graph, role, f"did subtask {node.id} instead")
         # Out-of-order completion: unfinished parents of the same item are done too.
         for pid in node.parents:
             parent = graph.get(pid)
@@ -292,9 +300,7 @@ class Manager:
     def _judge(self, graph: SubtaskGraph, assigned: dict[str, int | None], events: list[Event],
                situation: Situation, by_events: list[int]) -> None:
         """Ask the backend which subtasks the events finished, on the graph as it was before."""
-        situation.graph = graph
-        situation.events = events
-        situation.assigned = assigned
+        situation = replace(situation, graph=graph, events=events, assigned=assigned)
         result = self.reasoner.call(RequestKind.JUDGE, situation)
         self.record(result.record)
         answer = result.answer

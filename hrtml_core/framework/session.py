@@ -1,22 +1,30 @@
 """One trial: the kitchen, the robot's Coordinator and Manager, a human source, the clock.
 
 The same loop serves a person at a browser and a simulated human, so the
-code that is evaluated is the code people play with. Everything that
-happens is written to the store tick by tick. Conversations pause the game:
-while the robot waits for an answer, the kitchen does not advance (what is
-said meanwhile is stored with the next tick).
+code that is evaluated is the code people play with. `tick()` reads as the
+phases of one tick, in the style of Overcooked-AI's state transition: poll
+finished calls; take the human's messages; pause while the robot waits for
+an answer; let the mode speak; assign free chefs; show the instruction; get
+both actions; step the kitchen; observe the events; hand the tick's log to
+the sink. Conversations pause the game: while the robot waits for an answer,
+the kitchen does not advance (what is said meanwhile goes with the next tick).
 
-Clocks: with the virtual clock a tick takes as long as the machine needs;
-an answer from a slow backend only takes effect after as many ticks as its
-measured latency spans (so slow models are charged honestly). With the wall
-clock, ticks are paced at `tick_seconds` for people.
+Building a Session reads its layout (unless given one) and plugins, nothing
+more: `start()` checks the backend, opens the trial in the sink and asks for
+the first graph. A Session runs without a sink (nothing is written).
+
+Clocks: with the virtual clock a tick takes as long as the machine needs; an
+answer from a slow backend only takes effect after as many ticks as its
+measured latency spans. With the wall clock, ticks are paced at
+`tick_seconds` for people, and calls run beside the loop.
 """
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from pydantic import BaseModel, Field
@@ -24,33 +32,35 @@ from pydantic import BaseModel, Field
 from hrtml_core.errors import HrtmlError
 from hrtml_core.framework.agent import RobotAgent
 from hrtml_core.framework.calls import CallRunner
-from hrtml_core.framework.capability import (
-    HumanCapability,
-    LLMCapability,
-    Rate,
-    task_complexity,
-)
+from hrtml_core.framework.capability import Estimates
 from hrtml_core.framework.coordinator import Coordinator, Reply
 from hrtml_core.framework.feedback import ModeView
 from hrtml_core.framework.humans import HumanSource, HumanView, RobotMessage
 from hrtml_core.framework.manager import Assignment, Manager, StatusChange
-from hrtml_core.graph.subtask import Subtask
+from hrtml_core.framework.records import TrialInfo
+from hrtml_core.framework.sink import TrialSink
+from hrtml_core.framework.trial_log import TickLog
+from hrtml_core.graph.graph import SubtaskGraph
+from hrtml_core.graph.subtask import Status, Subtask
 from hrtml_core.kitchen.actions import ACTIONS
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.kitchen.layout_files import load_layout
-from hrtml_core.kitchen.rules import Kitchen
-from hrtml_core.kitchen.state import KitchenState
+from hrtml_core.kitchen.rules import Kitchen, StepResult
+from hrtml_core.kitchen.seats import Seats
+from hrtml_core.kitchen.state import EventKind, KitchenState
 from hrtml_core.planning.costs import cost_table
-from hrtml_core.plugins import HrtmlPluginManager, registry
+from hrtml_core.plugins import HrtmlPluginManager
+from hrtml_core.reasoning.backend import ReasoningBackend
 from hrtml_core.reasoning.caller import CallRecord, CallResult, Reasoner
 from hrtml_core.reasoning.requests import RequestKind, Situation
 from hrtml_core.reasoning.select import renderer_for, resolve_backend
 
-READING_WINDOW = 3
-"""Ticks after a robot message in which standing still is put down to reading it."""
+log = logging.getLogger(__name__)
 
 MAX_QUESTION_WAIT = 200
 """Polls of a simulated human for an answer before the question is dropped."""
+
+MAX_MESSAGE_CHARS = 500
 
 
 class SessionConfig(BaseModel):
@@ -70,6 +80,9 @@ class SessionConfig(BaseModel):
     """Trial length; None means the layout's own."""
     virtual_clock: bool = True
     suggest_every: float = Field(default=20.0, gt=0)
+    judge: bool = False
+    """Also ask the backend to judge subtask status each tick (HRT-ML's way); the events
+    decide, and disagreements are logged."""
 
 
 @dataclass
@@ -89,123 +102,110 @@ class TrialSummary:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-@dataclass
-class _Tick:
-    """What one tick collects for the store."""
-
-    messages: list[tuple[str, str, str]] = field(default_factory=list)
-    assignments: list[tuple[str, Subtask | None, str]] = field(default_factory=list)
-    revisions: list[tuple[str, int | None, list[str]]] = field(default_factory=list)
-    calls: list[CallRecord] = field(default_factory=list)
-    switches: list[Any] = field(default_factory=list)
-
-
-def _build(kind: str, name: str, pm: HrtmlPluginManager | None, **kwargs: Any) -> Any:
-    factory = registry(kind, pm).get(name)
-    return factory(**kwargs) if kwargs else factory()
-
-
 class Session:
     """Runs one trial. `run()` plays it to the end; `tick()` advances one tick."""
 
-    def __init__(self, config: SessionConfig, human: HumanSource, store: Any | None = None,
-                 pm: HrtmlPluginManager | None = None, layout: Layout | None = None,
-                 backend: Any | None = None, on_tick: Callable[[Session], None] | None = None
-                 ) -> None:
+    def __init__(self, config: SessionConfig, human: HumanSource, *, pm: HrtmlPluginManager,
+                 sink: TrialSink | None = None, layout: Layout | None = None,
+                 backend: ReasoningBackend | None = None,
+                 on_tick: Callable[[Session], None] | None = None) -> None:
         self.config = config
         self.layout = layout or load_layout(config.layout)
+        self.seats = Seats(self.layout.robot)
         self.kitchen = Kitchen(self.layout)
         self.costs = cost_table(self.layout)
         self.human = human
-        self.store = store
+        self.sink = sink
         self.on_tick = on_tick
-        self.robot = self.layout.robot
-        planner = _build("planner", config.planner, pm)
-        self.mode = _build("feedback_mode", config.mode, pm)
-        if hasattr(self.mode, "every_seconds"):
-            self.mode.every_seconds = config.suggest_every
-        rules = _build("llm_backend", "rules", pm)
+        self.seconds = config.seconds or self.layout.trial.seconds
+        self.ticks_total = round(self.seconds / self.layout.trial.tick_seconds)
+        planner = pm.registry("planner").get(config.planner)()
+        self.mode = pm.registry("feedback_mode").get(config.mode)(
+            every_seconds=config.suggest_every)
+        rules = pm.registry("llm_backend").get("rules")()
         self.backend = backend or (rules if config.backend == "rules"
                                    else resolve_backend(config.backend, pm))
         self.reasoner = Reasoner(self.backend, fallback=rules,
                                  render=renderer_for(config.prompts, self.backend, pm))
-        self.runner = CallRunner(self.reasoner.inline, config.virtual_clock,
+        self.runner = CallRunner(self.reasoner, config.virtual_clock,
                                  self.layout.trial.tick_seconds)
-        self._tick = _Tick()
-        self.task = task_complexity(self.layout)
-        self.human_capability = HumanCapability()
-        self.llm_capability = LLMCapability()
-        self.mode_ticks: dict[str, int] = {}
-        self.interruption = Rate(0.2, weight=8)
-        """Share of post-message ticks the human stood still: what the robot's talk costs."""
-        self._last_message_tick = -10**6
-        self._shown_for: int | None = None
-        self.coordinator = Coordinator(self.reasoner, record=self._tick_call,
-                                       on_suggestion=self.llm_capability.suggestion)
-        self.manager = Manager(self.reasoner, robot=self.robot, record=self._tick_call)
-        self.agent = RobotAgent(self.layout, planner, self.robot, seed=config.seed)
-        self.seconds = config.seconds or self.layout.trial.seconds
-        self.ticks_total = round(self.seconds / self.layout.trial.tick_seconds)
+        self.estimates = Estimates.for_layout(self.layout)
+        self.coordinator = Coordinator(self.reasoner, record=self._note_call,
+                                       on_suggestion=self.estimates.llm.suggestion)
+        self.manager = Manager(self.reasoner, robot=self.seats.robot, record=self._note_call,
+                               use_judge=config.judge)
+        self.agent = RobotAgent(self.layout, planner, self.seats.robot, seed=config.seed)
         self.state: KitchenState = self.kitchen.reset()
-        self.score = 0
-        self.soups = 0
-        self.robot_messages = 0
-        self.human_messages = 0
-        self.fallbacks = 0
-        self.calls = 0
+        self.score = self.soups = 0
+        self.robot_messages = self.human_messages = 0
+        self.fallbacks = self.calls = 0
+        self.mode_ticks: dict[str, int] = {}
         self.conversation_open = False
         self.last_suggestion_tick: int | None = 0
         self.instruction: str | None = None
+        """The Manager's wording for the human's current subtask (shown only if the mode does)."""
         self.shown_instruction: str | None = None
         """The instruction on the human's screen (shown by the mode, kept until it is done)."""
         self.suggested: Subtask | None = None
+        """The Manager's pick for the human: private unless the mode shows the instruction."""
         self.trial_id: int | None = None
         self.changes: list[StatusChange] = []
         self.dialogue: list[RobotMessage] = []
-        self._wait_polls = 0
-        self._started = time.perf_counter()
-        self._next_wall = 0.0
-        self._new_human_assignment = False
         self.lateness_ms: list[float] = []
         """Per tick, how late it started against the wall-clock schedule (wall clock only)."""
-        ready = getattr(self.backend, "check_ready", None)
-        if callable(ready):
-            ready()  # a missing key or extra is a clear error before the game starts
-        self._start()
+        self.started = False
+        self._log = TickLog()
+        self._shown_for: int | None = None
+        self._new_human_assignment = False
+        self._wait_polls = 0
+        self._started_at = time.perf_counter()
 
     # ------------------------------------------------------------- set-up --
-    def _situation(self, **kw: Any) -> Situation:
-        order = self.kitchen.scorer.current_order(self.soups)
-        return Situation(layout=self.layout, state=self.state, costs=self.costs, order=order,
-                         graph=self.coordinator.graph, robot=self.robot,
-                         assigned=dict(self.manager.assigned), **kw)
-
-    def _start(self) -> None:
-        if self.store is not None:
-            from hrtml_core.framework.records import TrialInfo
-
-            self.trial_id = self.store.start_trial(TrialInfo(
+    def start(self) -> None:
+        """Check the backend, open the trial in the sink and ask for the first graph."""
+        if self.started:
+            return
+        self.started = True
+        self.backend.check_ready()  # a missing key or extra is a clear error before play
+        if self.sink is not None:
+            self.trial_id = self.sink.start_trial(TrialInfo(
                 layout=self.layout.name, mode=self.config.mode,
-                backend=getattr(self.backend, "name", self.config.backend),
-                planner=self.config.planner, human=self.config.human, seed=self.config.seed,
-                seconds=self.seconds, ticks_planned=self.ticks_total,
-                participant=self.config.participant,
+                backend=self.backend.name, planner=self.config.planner,
+                human=self.config.human, seed=self.config.seed, seconds=self.seconds,
+                ticks_planned=self.ticks_total, participant=self.config.participant,
                 extra={"tick_seconds": self.layout.trial.tick_seconds,
                        "virtual_clock": self.config.virtual_clock}))
         graph = self.coordinator.start_order(self._situation())
-        self._tick.revisions.append(("initial graph", None, [f"{len(graph)} subtasks"]))
+        self._log.revisions.append(("initial graph", None, [f"{len(graph)} subtasks"]))
 
-    def _tick_call(self, record: CallRecord) -> None:
+    def _situation(self, **kw: Any) -> Situation:
+        order = self.kitchen.scorer.current_order(self.soups)
+        return Situation(layout=self.layout, state=self.state, costs=self.costs, order=order,
+                         graph=self.coordinator.graph, robot=self.seats.robot,
+                         assigned=self.manager.assignments(), ticks_total=self.ticks_total,
+                         **kw)
+
+    def _snapshot(self, situation: Situation) -> Situation:
+        """A situation a call beside the loop may keep: its own copy of the graph."""
+        if self.reasoner.inline or situation.graph is None:
+            return situation
+        return replace(situation, graph=situation.graph.copy())
+
+    def _note_call(self, record: CallRecord) -> None:
         self.calls += 1
         self.fallbacks += int(record.fallback)
-        self._tick.calls.append(record)
-        self.llm_capability.call(record.fallback, record.latency_ms,
-                                 self.layout.trial.tick_seconds)
+        self._log.calls.append(record)
+        self.estimates.llm.call(record.fallback, record.latency_ms,
+                                self.layout.trial.tick_seconds)
 
     # -------------------------------------------------------------- views --
     @property
     def done(self) -> bool:
         return self.state.timestep >= self.ticks_total
+
+    @property
+    def graph(self) -> SubtaskGraph | None:
+        return self.coordinator.graph
 
     def mode_view(self) -> ModeView:
         return ModeView(tick=self.state.timestep, tick_seconds=self.layout.trial.tick_seconds,
@@ -213,14 +213,15 @@ class Session:
                         last_suggestion_tick=self.last_suggestion_tick,
                         new_human_assignment=self._new_human_assignment,
                         human_messages=self.human_messages, robot_messages=self.robot_messages,
-                        stats={"task": self.task, "human": self.human_capability.value,
-                               "llm": self.llm_capability.value,
-                               "interruption": round(self.interruption.value, 4)})
+                        stats=self.estimates.stats())
 
     def human_view(self) -> HumanView:
-        return HumanView(layout=self.layout, state=self.state, chef=1 - self.robot,
+        """What the human's screen shows: the Manager's pick only with its instruction."""
+        shown = self.shown_instruction is not None
+        return HumanView(layout=self.layout, state=self.state, chef=self.seats.human,
                          tick=self.state.timestep, costs=self.costs,
-                         graph=self.coordinator.graph, suggested=self.suggested,
+                         graph=self.coordinator.graph,
+                         suggested=self.suggested if shown else None,
                          instruction=self.shown_instruction,
                          can_chat=self.mode.human_can_chat(),
                          conversation_open=self.conversation_open)
@@ -229,26 +230,28 @@ class Session:
     def _say(self, kind: str, text: str, awaiting: bool = False) -> None:
         msg = RobotMessage(tick=self.state.timestep, kind=kind, text=text, awaiting=awaiting)
         self.robot_messages += 1
-        self._last_message_tick = self.state.timestep
+        self.estimates.robot_spoke(self.state.timestep)
         self.dialogue.append(msg)
-        self._tick.messages.append(("robot", kind, text))
+        self._log.messages.append(("robot", kind, text))
         self.human.hear(msg)
 
-    def _reply(self, reply: Reply) -> None:
+    def _reply(self, reply: Reply | None) -> None:
+        if reply is None:
+            return
         self._say(reply.kind, reply.text, reply.awaiting)
         self.conversation_open = reply.awaiting
         if reply.changes:
-            self._tick.revisions.append((reply.kind, reply.query_type, reply.changes))
+            self._log.revisions.append((reply.kind, reply.query_type, reply.changes))
             self._reassign_after_revision()
 
     def say(self, text: str) -> Reply | None:
         """A chat message from the human (the browser calls this; sources are polled)."""
-        text = text.strip()[:500]
+        text = text.strip()[:MAX_MESSAGE_CHARS]
         if not text:
             return None
         self.human_messages += 1
-        self._tick.messages.append(("human", "answer" if self.conversation_open else "chat",
-                                    text))
+        self._log.messages.append(("human", "answer" if self.conversation_open else "chat",
+                                   text))
         if not self.mode.human_can_chat():
             self._say("reply", "(The robot does not talk in this mode.)")
             return None
@@ -274,119 +277,74 @@ class Session:
         graph = self.coordinator.graph
         if graph is None:
             return
-        if any(s.status.value == "EMERGENCY" and s.assignee is None for s in graph.subtasks) \
-                or self.manager.assigned["robot"] not in graph:
+        sid = self.manager.assigned_to("robot")
+        if any(s.status == Status.EMERGENCY and s.assignee is None for s in graph.subtasks) \
+                or sid not in graph or (sid is not None and graph.get(sid).preferred == "human"):
             self.manager.release(graph, "robot")
-        else:
-            sid = self.manager.assigned["robot"]
-            if sid is not None and graph.get(sid).preferred == "human":
-                self.manager.release(graph, "robot")
 
-    # --------------------------------------------------------------- loop --
-    def _poll_human_messages(self) -> None:
-        view = self.human_view()
-        for text in self.human.take_messages(view):
-            self.say(text)
-
+    # -------------------------------------------------------------- phases --
     def tick(self) -> bool:
         """Advance one tick (or wait, while a conversation is open). False when the trial ended."""
+        self.start()
         if self.done:
             return False
         self.runner.poll(self.state.timestep)
-        self._poll_human_messages()
-        if self.conversation_open:
-            self._wait_polls += 1
-            if self._wait_polls > MAX_QUESTION_WAIT:
-                self.dismiss()
+        self._take_human_messages()
+        if self._paused_for_answer():
             return True
         graph = self.coordinator.graph
         assert graph is not None
-        view = self.mode_view()
-        switch = self.mode.observe(view)
-        if switch is not None:
-            self._tick.switches.append(switch)
-        if self.mode.wants_suggestion(view) and not self.runner.busy("suggest"):
-            self.last_suggestion_tick = self.state.timestep
-            situation = self._situation()
-            if not self.reasoner.inline:
-                situation.graph = graph.copy()
-            self.runner.submit("suggest", lambda: self.coordinator.suggest(situation),
-                               self._on_suggestion, self.state.timestep)
-            if self.conversation_open:
-                return True
-        self._assign(graph)
-        view = self.mode_view()
-        if self.manager.assigned["human"] is None or self.suggested is None or \
-                self.manager.assigned["human"] != self.suggested.id:
-            self.shown_instruction = None  # done, or taken back
-        if self.instruction and self.mode.shows_instruction(view) and \
-                self.instruction != self.shown_instruction:
-            self._say("instruction", self.instruction)
-            self.shown_instruction = self.instruction
-            self._shown_for = self.suggested.id if self.suggested is not None else None
-        self._new_human_assignment = False
-        human_action = self.human.act(self.human_view())
-        if human_action not in ACTIONS:
-            human_action = "stay"
-        human_sid = self.manager.assigned["human"]
-        human_targets = tuple(graph.get(human_sid).targets) if human_sid in graph else ()
-        robot_action = self.agent.act(self.state, graph, self.manager.assigned["robot"],
-                                      human_targets)
-        joint = (robot_action, human_action) if self.robot == 0 else (human_action, robot_action)
-        previous = self.state
-        human_task = self.manager.assigned["human"]
-        planned = self.manager.planned["human"]
-        current_mode = self.mode.current()
-        self.mode_ticks[current_mode] = self.mode_ticks.get(current_mode, 0) + 1
-        result = self.kitchen.step(self.state, joint)
-        self.state = result.state
-        self.score += result.reward
-        judging = self._situation(previous=previous, events=result.events) \
-            if self.manager.use_judge else None
-        self.changes = self.manager.observe(graph, result.events, self.state, judging)
-        self._rate_human(graph, human_task is not None, human_action, human_task, planned)
-        delivered = sum(1 for e in result.events if e.kind.value == "delivered")
-        if delivered:
-            self.soups = self.state.served
-            self._next_order(graph)
-        else:
-            self._plan_ahead()
-        self._record(previous.timestep, robot_action, human_action, result.reward,
-                     result.events)
+        if self._let_mode_speak():
+            return True
+        self._assign_free_chefs(graph)
+        self._show_instruction()
+        human_task = self.manager.assigned_to("human")
+        planned = self.manager.planned_cost("human")
+        actions = self._get_actions(graph)
+        previous, result = self._step_kitchen(actions)
+        self._observe(graph, previous, result, actions["human"], human_task, planned)
+        self._hand_log_to_sink(previous.timestep, actions, result)
         if self.on_tick is not None:
             self.on_tick(self)
         return not self.done
 
-    def _rate_human(self, graph, had_subtask: bool, action: str, task: int | None,
-                    planned: int) -> None:
-        """Feed the estimates: the human's capability, and what the robot's talk costs it.
+    def _take_human_messages(self) -> None:
+        for text in self.human.take_messages(self.human_view()):
+            self.say(text)
 
-        Standing still just after a robot message is the message's cost (reading),
-        not the human's lack of skill, so it counts toward the interruption estimate.
+    def _paused_for_answer(self) -> bool:
+        """While a conversation is open the kitchen waits (a simulated human only so long)."""
+        if not self.conversation_open:
+            return False
+        self._wait_polls += 1
+        if self._wait_polls > MAX_QUESTION_WAIT:
+            self.dismiss()
+        return True
+
+    def _let_mode_speak(self) -> bool:
+        """Let the mode see the tick and, when it wants one, ask for a suggestion.
+
+        True when the suggestion opened a conversation (the game pauses).
         """
-        still = action == "stay"
-        after_message = self.state.timestep - 1 - self._last_message_tick <= READING_WINDOW
-        if after_message and self.robot_messages:
-            self.interruption.add(1.0 if still else 0.0)
-        else:
-            self.human_capability.tick(had_subtask, still)
-        for change in self.changes:
-            if change.chef != "human" or change.new != "SUCCESS":
-                continue
-            if change.subtask == task and change.subtask in graph:
-                self.human_capability.finished(planned, graph.get(change.subtask).running_time)
-            if self._shown_for is not None:
-                self.human_capability.followed(change.subtask == self._shown_for)
-                self._shown_for = None
+        view = self.mode_view()
+        switch = self.mode.observe(view)
+        if switch is not None:
+            self._log.switches.append(switch)
+        if not self.mode.wants_suggestion(view) or self.runner.busy("suggest"):
+            return False
+        self.last_suggestion_tick = self.state.timestep
+        situation = self._snapshot(self._situation())
+        self.runner.submit("suggest", lambda: self.coordinator.suggest(situation),
+                           self._reply, self.state.timestep)
+        return self.conversation_open
 
-    def _assign(self, graph) -> None:
+    def _assign_free_chefs(self, graph: SubtaskGraph) -> None:
         if not self.manager.free() or self.runner.busy("assign"):
             return
         situation = self.manager.prepare(graph, self._situation())
         if situation is None:
             return
-        if not self.reasoner.inline:
-            situation.graph = graph.copy()  # the loop goes on changing the real one
+        situation = self._snapshot(situation)  # the loop goes on changing the real graph
         request = self.reasoner.prepare(RequestKind.ASSIGN, situation)
         self.runner.submit("assign", lambda: self.reasoner.run(request),
                            lambda result: self._on_assignment(result, situation),
@@ -394,15 +352,69 @@ class Session:
 
     def _on_assignment(self, result: CallResult, asked: Situation) -> None:
         graph = self.coordinator.graph
+        assert graph is not None
         now = asked if self.reasoner.inline else (
             self.manager.prepare(graph, self._situation()) or self._situation())
         assignment = self.manager.finish(graph, result, now)
         if assignment is not None:
-            self._log_assignment(assignment)
+            self._note_assignment(assignment)
 
-    def _on_suggestion(self, reply: Reply | None) -> None:
-        if reply is not None:
-            self._reply(reply)
+    def _note_assignment(self, a: Assignment) -> None:
+        if a.robot is not None:
+            self._log.assignments.append(("robot", a.robot, ""))
+        if a.human is not None:
+            self.suggested = a.human
+            self.instruction = a.instruction or None
+            self._new_human_assignment = True
+            self._log.assignments.append(("human", a.human, a.instruction))
+
+    def _show_instruction(self) -> None:
+        """Show the Manager's instruction if the mode wants it; take it down once it is done."""
+        human_task = self.manager.assigned_to("human")
+        if human_task is None or self.suggested is None or human_task != self.suggested.id:
+            self.shown_instruction = None  # done, or taken back
+        if self.instruction and self.mode.shows_instruction(self.mode_view()) and \
+                self.instruction != self.shown_instruction:
+            self._say("instruction", self.instruction)
+            self.shown_instruction = self.instruction
+            self._shown_for = self.suggested.id if self.suggested is not None else None
+        self._new_human_assignment = False
+
+    def _get_actions(self, graph: SubtaskGraph) -> dict[str, str]:
+        human_action = self.human.act(self.human_view())
+        if human_action not in ACTIONS:
+            human_action = "stay"
+        human_sid = self.manager.assigned_to("human")
+        human_targets = tuple(graph.get(human_sid).targets) if human_sid in graph else ()
+        robot_action = self.agent.act(self.state, graph, self.manager.assigned_to("robot"),
+                                      human_targets)
+        return {"robot": robot_action, "human": human_action}
+
+    def _step_kitchen(self, actions: dict[str, str]) -> tuple[KitchenState, StepResult]:
+        current_mode = self.mode.current()
+        self.mode_ticks[current_mode] = self.mode_ticks.get(current_mode, 0) + 1
+        previous = self.state
+        result = self.kitchen.step(previous, self.seats.joint(actions))
+        self.state = result.state
+        self.score += result.reward
+        return previous, result
+
+    def _observe(self, graph: SubtaskGraph, previous: KitchenState, result: StepResult,
+                 human_action: str, human_task: int | None, planned: int) -> None:
+        """The Manager tracks status, the estimates learn, the next order comes up."""
+        judging = self._situation(previous=previous, events=result.events) \
+            if self.manager.use_judge else None
+        self.changes = self.manager.observe(graph, result.events, self.state, judging)
+        shown_done = self.estimates.human_ticked(
+            self.state.timestep, graph, self.changes, human_action, human_task, planned,
+            self._shown_for)
+        if shown_done:
+            self._shown_for = None
+        if any(e.kind == EventKind.DELIVERED for e in result.events):
+            self.soups = self.state.served
+            self._next_order(graph)
+        else:
+            self._plan_ahead()
 
     def _plan_ahead(self) -> None:
         """Once this soup cooks, plan the next one (a GENERATE_GRAPH call beside the loop)."""
@@ -415,115 +427,70 @@ class Session:
         request = self.reasoner.prepare(RequestKind.GENERATE_GRAPH, ahead)
 
         def done(result: CallResult) -> None:
-            self._tick_call(result.record)
+            self._note_call(result.record)
             if self.coordinator.add_lookahead(result.answer, order):
-                self._tick.revisions.append(("next soup planned ahead", None, []))
+                self._log.revisions.append(("next soup planned ahead", None, []))
 
         self.runner.submit("lookahead", lambda: self.reasoner.run(request), done,
                            self.state.timestep)
 
-    def _log_assignment(self, a: Assignment) -> None:
-        if a.robot is not None:
-            self._tick.assignments.append(("robot", a.robot, ""))
-        if a.human is not None:
-            self.suggested = a.human
-            self.instruction = a.instruction or None
-            self._new_human_assignment = True
-            self._tick.assignments.append(("human", a.human, a.instruction))
-
-    def _next_order(self, graph) -> None:
+    def _next_order(self, graph: SubtaskGraph) -> None:
         """A soup was served: the graph moves on to the next order."""
         ahead = bool(graph.soup_nodes(graph.soup + 1))
         new = self.coordinator.finish_soup(self._situation())
-        if not ahead:
-            self.manager.reset()
-            self.suggested = None
-            self.instruction = None
-            self.shown_instruction = None
+        if ahead:
+            self.manager.forget_missing(new)
         else:
-            for role in ("robot", "human"):
-                if self.manager.assigned[role] not in new:
-                    self.manager.assigned[role] = None
-        self._tick.revisions.append(("next order", None, [f"{len(new)} subtasks"]))
+            self.manager.reset()
+            self.suggested = self.instruction = self.shown_instruction = None
+        self._log.revisions.append(("next order", None, [f"{len(new)} subtasks"]))
 
-    def _record(self, tick: int, robot_action: str, human_action: str, reward: int,
-                events) -> None:
-        collected, self._tick = self._tick, _Tick()
-        if self.store is None or self.trial_id is None:
+    def _hand_log_to_sink(self, tick: int, actions: dict[str, str], result: StepResult) -> None:
+        collected, self._log = self._log, TickLog()
+        if self.sink is None or self.trial_id is None:
             return
-        from hrtml_core.framework.records import (
-            AssignmentRow,
-            CallRow,
-            EventRow,
-            MessageRow,
-            ModeSwitchRow,
-            RevisionRow,
-            TickRecord,
-        )
-
-        graph = self.coordinator.graph
-        graph_json = graph.to_json() if graph is not None and collected.revisions else None
-        record = TickRecord(
-            tick=tick, robot_action=robot_action, human_action=human_action, reward=reward,
-            score=self.score,
-            events=[EventRow.from_event(e) for e in events],
-            messages=[MessageRow(sender=s, kind=k, text=t) for s, k, t in collected.messages],
-            assignments=[AssignmentRow(chef=c, subtask_id=s.id if s else None,
-                                       subtask_name=s.name if s else None,
-                                       instruction=i or None)
-                         for c, s, i in collected.assignments],
-            revisions=[RevisionRow(reason=r, query_type=None if q is None else str(q),
-                                   graph=graph_json, changes=ch)
-                       for r, q, ch in collected.revisions],
-            calls=[CallRow(kind=c.kind, backend=c.backend, latency_ms=c.latency_ms,
-                           tokens_in=c.tokens_in, tokens_out=c.tokens_out,
-                           outcome="fallback" if c.fallback else c.outcome,
-                           fallback=c.fallback, attempts=c.attempts, error=c.error or None,
-                           request_json=c.request_json, response_json=c.response_json)
-                   for c in collected.calls],
-            mode_switches=[ModeSwitchRow(from_mode=s.from_mode, to_mode=s.to_mode,
-                                         reason=s.reason) for s in collected.switches],
-        )
-        self.store.record_tick(self.trial_id, record)
+        self.sink.record_tick(self.trial_id, collected.record(
+            tick=tick, actions=actions, reward=result.reward, score=self.score,
+            events=result.events, graph=self.coordinator.graph))
 
     # ---------------------------------------------------------------- run --
     def run(self) -> TrialSummary:
         """Play the trial to the end (virtual clock: as fast as possible)."""
         tick_s = self.layout.trial.tick_seconds
-        self._next_wall = time.perf_counter()
         try:
+            self.start()
+            next_wall = time.perf_counter()
             while self.tick():
                 if not self.config.virtual_clock:
-                    self._next_wall += tick_s
-                    delay = self._next_wall - time.perf_counter()
+                    next_wall += tick_s
+                    delay = next_wall - time.perf_counter()
                     if delay > 0:
                         time.sleep(delay)
                     # How late this tick starts against the schedule (the loop must not wait).
-                    self.lateness_ms.append(max(0.0, time.perf_counter() - self._next_wall)
-                                            * 1000)
+                    self.lateness_ms.append(max(0.0, time.perf_counter() - next_wall) * 1000)
         except HrtmlError:
-            self._finish("aborted")
+            self.finish("aborted")
             raise
         except BaseException:
-            self._finish("crashed")
+            self.finish("crashed")
             raise
-        return self._finish("finished")
+        return self.finish("finished")
 
-    def _finish(self, status: str) -> TrialSummary:
+    def finish(self, status: str = "finished") -> TrialSummary:
+        """End the trial (finished, aborted, crashed, abandoned) and close its calls."""
         self.runner.close()
         self.reasoner.close()
-        if self.store is not None and self.trial_id is not None:
+        if self.sink is not None and self.trial_id is not None:
             try:
-                self.store.finish_trial(self.trial_id, self.score, self.soups, status=status)
-            except HrtmlError:
-                pass
+                self.sink.finish_trial(self.trial_id, self.score, self.soups, status=status)
+            except HrtmlError as exc:
+                log.warning("trial %s could not be closed as %s: %s", self.trial_id, status,
+                            exc)
         return TrialSummary(
             trial_id=self.trial_id, layout=self.layout.name, mode=self.config.mode,
             score=self.score, soups=self.soups, ticks=self.state.timestep,
             robot_messages=self.robot_messages, human_messages=self.human_messages,
             fallbacks=self.fallbacks, calls=self.calls,
-            wall_seconds=time.perf_counter() - self._started, status=status,
-            extra={"mode_ticks": dict(self.mode_ticks), "task": self.task,
-                   "human_capability": self.human_capability.value,
-                   "llm_capability": self.llm_capability.value},
+            wall_seconds=time.perf_counter() - self._started_at, status=status,
+            extra={"mode_ticks": dict(self.mode_ticks), **self.estimates.summary()},
         )

@@ -9,9 +9,11 @@ fallback is recorded. Every call yields a `CallRecord` for the store.
 from __future__ import annotations
 
 import concurrent.futures
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
@@ -75,11 +77,28 @@ class Reasoner:
         self.deadlines = {**DEFAULT_DEADLINES, **(deadlines or {})}
         self.max_attempts = max_attempts
         self._pool: concurrent.futures.ThreadPoolExecutor | None = None
+        self._local = threading.local()
 
     @property
     def inline(self) -> bool:
         """Whether the backend answers in-process at once (rules): no thread, no timeout."""
-        return bool(getattr(self.backend, "inline", False))
+        return self.backend.inline
+
+    def executor(self) -> concurrent.futures.ThreadPoolExecutor:
+        """The one executor of this reasoner's calls: deadlines and calls beside the loop."""
+        if self._pool is None:
+            self._pool = concurrent.futures.ThreadPoolExecutor(max_workers=2,
+                                                               thread_name_prefix="hrtml-llm")
+        return self._pool
+
+    def beside_loop(self, work: Callable[[], Any]) -> Any:
+        """Run `work` on an executor thread: its calls ask the backend directly there
+        (one hop), their deadline is then checked when the answer comes back."""
+        self._local.beside = True
+        try:
+            return work()
+        finally:
+            self._local.beside = False
 
     def call(self, kind: RequestKind, situation: Situation) -> CallResult:
         """Prepare and run a request here and now (waits for the answer)."""
@@ -134,13 +153,9 @@ class Reasoner:
 
     # ---------------------------------------------------------------------
     def _complete(self, request: Request, remaining: float) -> Completion:
-        if self.inline:
+        if self.inline or getattr(self._local, "beside", False):
             return self.backend.complete(request)
-        if self._pool is None:
-            self._pool = concurrent.futures.ThreadPoolExecutor(max_workers=2,
-                                                               thread_name_prefix="hrtml-llm")
-        future = self._pool.submit(self.backend.complete, request)
-        return future.result(timeout=remaining)
+        return self.executor().submit(self.backend.complete, request).result(timeout=remaining)
 
     def _validate(self, request: Request, completion: Completion) -> tuple[BaseModel | None,
                                                                            list[str]]:
@@ -177,7 +192,7 @@ class Reasoner:
                 errors, answer) -> CallRecord:
         return CallRecord(
             kind=request.kind.value,
-            backend=getattr(self.backend, "name", type(self.backend).__name__),
+            backend=self.backend.name,
             latency_ms=(time.perf_counter() - start) * 1000,
             tokens_in=tokens_in,
             tokens_out=tokens_out,

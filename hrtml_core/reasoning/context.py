@@ -38,7 +38,7 @@ def kitchen_view(situation: Situation) -> KitchenView:
     return KitchenView(
         layout=layout.name,
         tick=state.timestep,
-        ticks_left=max(0, layout.trial.ticks - state.timestep),
+        ticks_left=max(0, (situation.ticks_total or layout.trial.ticks) - state.timestep),
         recipe=recipe,
         positions=lines,
         chefs=chefs,

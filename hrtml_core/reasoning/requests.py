@@ -127,9 +127,13 @@ class Context(BaseModel):
     extra: dict[str, Any] = Field(default_factory=dict)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Situation:
-    """The live objects behind a request, for the rules backend and for checking answers."""
+    """The live objects behind a request, for the rules backend and for checking answers.
+
+    Frozen: each request builds its own with `dataclasses.replace`, so a situation handed
+    to a call beside the loop never changes under it.
+    """
 
     layout: Layout
     state: KitchenState
@@ -145,6 +149,8 @@ class Situation:
     previous: KitchenState | None = None
     assigned: dict[str, int | None] = field(default_factory=dict)
     """Subtask id per chef ("robot", "human") as the Manager has it."""
+    ticks_total: int | None = None
+    """The trial's length in ticks (None: the layout's own)."""
 
     @property
     def human(self) -> int:

@@ -41,6 +41,7 @@ import time
 import warnings
 from typing import Any
 
+from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.errors import HrtmlError
 from hrtml_core.reasoning.requests import Completion, Request
 
@@ -109,7 +110,7 @@ def import_litellm() -> Any:
     return _litellm
 
 
-class LitellmBackend:
+class LitellmBackend(BackendBase):
     """A reasoning backend over `litellm.completion`; runs beside the game loop (not inline).
 
     `options` go to `litellm.completion` (temperature, max_tokens, seed, ...),

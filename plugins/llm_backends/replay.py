@@ -7,7 +7,7 @@ re-analysed (another feedback mode's wording, a changed report) without the
 model, and tests that involve a model's answers are deterministic.
 
     backend = ReplayBackend("runs/study.db", trial_id=12)   # or the latest trial
-    Session(SessionConfig(layout="easy"), human, backend=backend).run()
+    Session(SessionConfig(layout="easy"), human, pm=pm, backend=backend).run()
 
 When a kind has no recorded answer left (the re-run went somewhere the
 original did not), `complete` raises `ReplayExhausted`; the Reasoner logs that
@@ -29,6 +29,7 @@ from collections import Counter, deque
 from pathlib import Path
 from typing import Any
 
+from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.errors import HrtmlError
 from hrtml_core.reasoning.requests import Completion, Request
 from hrtml_core.store import Store, StoredCall
@@ -42,7 +43,7 @@ class ReplayExhausted(LookupError):
     """No recorded answer left for a request kind (the Reasoner falls back)."""
 
 
-class ReplayBackend:
+class ReplayBackend(BackendBase):
     """Recorded answers of one trial, in order, per request kind."""
 
     name = "replay"

@@ -11,6 +11,7 @@ from hrtml_plugins.llm_backends.rules.assign import assign
 from hrtml_plugins.llm_backends.rules.judge import judge
 from hrtml_plugins.llm_backends.rules.suggest import suggest
 
+from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.graph.recipes import standard_subtasks
 from hrtml_core.reasoning.requests import (
     Completion,
@@ -20,7 +21,7 @@ from hrtml_core.reasoning.requests import (
 )
 
 
-class RulesBackend:
+class RulesBackend(BackendBase):
     """Model-free reasoning: answers at once, in-process."""
 
     name = "rules"

@@ -51,7 +51,9 @@ class QuietMode:
     """
 
     name = "example-quiet"
-    every_seconds = 20.0
+
+    def __init__(self, every_seconds: float = 20.0) -> None:
+        self.every_seconds = every_seconds  # the factory argument every mode takes
 
     def current(self) -> str:
         return self.name
