@@ -2,7 +2,7 @@
 
 Assignment goes through the reasoning backend (request kind ASSIGN), whose
 answer is checked against the game. Status is monitored exactly from the
-kitchen's events (see `monitor`); when a backend judge is enabled, its
+kitchen's events (see `hrtml_core.graph.progress`); when a backend judge is enabled, its
 verdicts are compared with the events and disagreements are logged.
 """
 
@@ -11,13 +11,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from hrtml_core.framework.instructions import cost_from
-from hrtml_core.framework.monitor import arrived, finishes
 from hrtml_core.graph.graph import SubtaskGraph
+from hrtml_core.graph.progress import arrived, feasible, finishes
 from hrtml_core.graph.subtask import OPEN_STATUSES, Chef, Status, Subtask, TaskType
 from hrtml_core.kitchen.state import Event, EventKind, KitchenState
 from hrtml_core.reasoning.caller import CallRecord, Reasoner
-from hrtml_core.reasoning.checks import check_answer, feasible
+from hrtml_core.reasoning.checks import check_answer
+from hrtml_core.reasoning.instructions import cost_from
 from hrtml_core.reasoning.requests import AssignmentAnswer, RequestKind, Situation, StatusAnswer
 
 ROLES: tuple[Chef, Chef] = ("robot", "human")

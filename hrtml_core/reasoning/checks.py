@@ -12,9 +12,8 @@ from collections.abc import Callable
 from pydantic import BaseModel
 
 from hrtml_core.graph.graph import GraphError, SubtaskGraph
-from hrtml_core.graph.subtask import OPEN_STATUSES, Subtask, TaskType
-from hrtml_core.kitchen.layout import Layout
-from hrtml_core.kitchen.state import Item, Soup
+from hrtml_core.graph.progress import feasible
+from hrtml_core.graph.subtask import OPEN_STATUSES
 from hrtml_core.reasoning.requests import (
     AssignmentAnswer,
     Classification,
@@ -25,28 +24,6 @@ from hrtml_core.reasoning.requests import (
     StatusAnswer,
     SuggestionAnswer,
 )
-
-
-def feasible(subtask: Subtask, held: Item | None, layout: Layout | None = None) -> bool:
-    """Whether a chef holding `held` can do the subtask (HRT-ML's type constraints).
-
-    A soup is taken from a pot with a dish, or from a counter with empty hands
-    (the latter only when a layout is given and a target is a counter).
-    """
-    name = None if held is None else ("soup" if isinstance(held, Soup) else held)
-    if subtask.task_type == TaskType.MOVING:
-        return True
-    if subtask.task_type == TaskType.OPERATING:
-        return name is None
-    if subtask.task_type == TaskType.PUTTING:
-        return name == subtask.item
-    # GETTING: empty hands, except a soup from a pot, which needs a dish.
-    if subtask.item == "soup":
-        if name == "dish":
-            return True
-        return name is None and layout is not None and any(
-            layout.positions[t].tile.value == "X" for t in subtask.targets)
-    return name is None
 
 
 def _check_graph(answer: GraphAnswer, s: Situation) -> list[str]:
@@ -120,4 +97,4 @@ def check_answer(kind: RequestKind, answer: BaseModel, situation: Situation) -> 
     return CHECKS[kind](answer, situation)
 
 
-__all__ = ["RevisionAnswer", "SuggestionAnswer", "check_answer", "feasible"]
+__all__ = ["RevisionAnswer", "SuggestionAnswer", "check_answer"]

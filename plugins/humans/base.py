@@ -20,11 +20,11 @@ from hrtml_plugins.planners.astar import AStarPlanner
 
 from hrtml_core.framework.agent import RobotAgent
 from hrtml_core.framework.humans import HumanSource, HumanView, RobotMessage
-from hrtml_core.framework.instructions import cost_from
 from hrtml_core.graph.graph import SubtaskGraph
+from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask, TaskType
 from hrtml_core.kitchen.layout import Layout
-from hrtml_core.reasoning.checks import feasible
+from hrtml_core.reasoning.instructions import cost_from
 
 NEVER_MIND = "never mind"
 

@@ -8,9 +8,9 @@ human's preferences (a subtask the human prefers is left for the human).
 
 from __future__ import annotations
 
-from hrtml_core.framework.instructions import cost_from, instruction
+from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import Status, Subtask
-from hrtml_core.reasoning.checks import feasible
+from hrtml_core.reasoning.instructions import cost_from, instruction
 from hrtml_core.reasoning.requests import AssignmentAnswer, Situation
 
 _FAR = 10_000

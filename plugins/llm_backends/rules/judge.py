@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from hrtml_core.framework.monitor import finishes
+from hrtml_core.graph.progress import finishes
 from hrtml_core.graph.subtask import Status
 from hrtml_core.reasoning.requests import Situation, StatusAnswer
 

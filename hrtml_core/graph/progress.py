@@ -1,4 +1,7 @@
-"""Which subtask an event finishes: status monitoring from the kitchen's events.
+"""Whether a chef can do a subtask, and whether an event or an arrival finishes it.
+
+Pure predicates on one subtask, shared by the Manager, the robot agent, the
+simulated humans and the rules backend (which must not import the framework).
 
 HRT-ML asks an LLM to judge, after each interact, whether a subtask is done.
 The kitchen's typed events make that exact: a pick-up of an onion at an onion
@@ -9,8 +12,31 @@ option for backends that want it (see `Manager`).
 from __future__ import annotations
 
 from hrtml_core.graph.subtask import Subtask, TaskType
-from hrtml_core.kitchen.layout import Cell
-from hrtml_core.kitchen.state import Event, EventKind
+from hrtml_core.kitchen.layout import Cell, Layout
+from hrtml_core.kitchen.state import Event, EventKind, Item, item_name
+
+
+def feasible(subtask: Subtask, held: Item | None, layout: Layout | None = None) -> bool:
+    """Whether a chef holding `held` can do the subtask (HRT-ML's type constraints).
+
+    A soup is taken from a pot with a dish, or from a counter with empty hands
+    (the latter only when a layout is given and a target is a counter).
+    """
+    name = item_name(held)
+    if subtask.task_type == TaskType.MOVING:
+        return True
+    if subtask.task_type == TaskType.OPERATING:
+        return name is None
+    if subtask.task_type == TaskType.PUTTING:
+        return name == subtask.item
+    # GETTING: empty hands, except a soup from a pot, which needs a dish.
+    if subtask.item == "soup":
+        if name == "dish":
+            return True
+        return name is None and layout is not None and any(
+            layout.positions[t].tile.value == "X" for t in subtask.targets)
+    return name is None
+
 
 _FINISHES: dict[TaskType, frozenset[EventKind]] = {
     TaskType.GETTING: frozenset({EventKind.PICKED, EventKind.PLATED}),
