@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
-from hrtml_core.framework.robot import Goal, RobotExecutor, usable
+from hrtml_core.framework.robot import Goal, RobotExecutor
 from hrtml_core.kitchen import (
     ACTIONS,
     DIRECTION_OF,
@@ -26,6 +26,7 @@ from hrtml_core.kitchen import (
     load_layout,
 )
 from hrtml_core.kitchen.fluency import critical_cells
+from hrtml_core.kitchen.usable import usable
 from hrtml_core.planning import cost_table
 
 ASTAR = AStarPlanner()

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from hrtml_core.framework.robot import Goal, RobotExecutor, usable
+from hrtml_core.framework.robot import Goal, RobotExecutor
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import OPEN_STATUSES, Subtask, TaskType
@@ -10,6 +10,7 @@ from hrtml_core.kitchen.actions import DIRECTIONS, step_cell
 from hrtml_core.kitchen.fluency import critical_cells
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.kitchen.state import KitchenState
+from hrtml_core.kitchen.usable import usable
 from hrtml_core.planning.costs import cost_table
 from hrtml_core.planning.protocol import Planner
 

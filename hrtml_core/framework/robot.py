@@ -37,11 +37,12 @@ from pydantic import BaseModel, ConfigDict, model_validator
 
 from hrtml_core.kitchen.actions import ACTION_OF, DIRECTION_OF, DIRECTIONS, step_cell
 from hrtml_core.kitchen.fluency import critical_cells
-from hrtml_core.kitchen.layout import INGREDIENTS, Cell, Layout
-from hrtml_core.kitchen.state import Chef, Item, KitchenState, Soup
+from hrtml_core.kitchen.layout import Cell, Layout
+from hrtml_core.kitchen.state import Chef, Item, KitchenState
+from hrtml_core.kitchen.usable import usable, usable_tile
 from hrtml_core.planning import Plan, Planner, cost_table, replay_moves
 
-__all__ = ["Goal", "RobotExecutor", "Status", "usable"]
+__all__ = ["Goal", "RobotExecutor", "Status"]
 
 Status = Literal["idle", "moving", "arrived", "interacting", "blocked", "yielding", "unreachable"]
 
@@ -92,37 +93,6 @@ class Goal(BaseModel):
         if bool(self.targets) == (self.destination is not None):
             raise ValueError("a goal has either targets (position ids) or a destination, not both")
         return self
-
-
-def usable(layout: Layout, target: int, held: Item | None, state: KitchenState) -> bool:
-    """Whether an interact at `target` would do something with `held` in this state.
-
-    Counter: put needs it empty, get needs an item on it. Dispensers: empty
-    hands. Pot: an ingredient needs a pot that is not full and not cooking;
-    empty hands need an idle soup with ingredients (starts cooking); a dish
-    needs a ready soup; a soup in hand never. Serving window: a soup in hand.
-    """
-    pos = layout.position(target)
-    return _usable(pos.tile.value, state.objects.get(pos.cell), held, layout.rules.pot_capacity)
-
-
-def _usable(tile: str, here: Item | None, held: Item | None, capacity: int) -> bool:
-    if tile == "X":
-        return here is None if held is not None else here is not None
-    if tile in "OTD":
-        return held is None
-    if tile == "P":
-        soup = here if isinstance(here, Soup) else None
-        if held is None:
-            return soup is not None and soup.is_idle and bool(soup.ingredients)
-        if held == "dish":
-            return soup is not None and soup.is_ready
-        if held in INGREDIENTS:
-            return soup is None or (soup.is_idle and len(soup.ingredients) < capacity)
-        return False
-    if tile == "S":
-        return isinstance(held, Soup)
-    return False
 
 
 class RobotExecutor:
@@ -204,7 +174,7 @@ class RobotExecutor:
         self._status = "idle" if goal is None else "moving"
 
     def usable(self, target: int, held: Item | None, state: KitchenState) -> bool:
-        """See the module-level `usable`."""
+        """See `hrtml_core.kitchen.usable.usable`."""
         return usable(self.layout, target, held, state)
 
     def act(self, state: KitchenState) -> str:
@@ -317,7 +287,7 @@ class RobotExecutor:
         held, objects, capacity = me.held, state.objects, self.layout.rules.pot_capacity
         stations = self._stations
         cands = [t for t in goal.targets
-                 if _usable(stations[t][0], objects.get(stations[t][1]), held, capacity)] \
+                 if usable_tile(stations[t][0], objects.get(stations[t][1]), held, capacity)] \
             or list(goal.targets)
         bounds = []
         for order, t in enumerate(cands):
@@ -472,7 +442,8 @@ class RobotExecutor:
         mask, held, objects = 0, other.held, state.objects
         capacity = self.layout.rules.pot_capacity
         for i, (tile, cell) in enumerate(self._stations):
-            if (tile != "X" or held is None) and _usable(tile, objects.get(cell), held, capacity):
+            if (tile != "X" or held is None) and \
+                    usable_tile(tile, objects.get(cell), held, capacity):
                 mask |= self._front_mask[i]
         return mask
 
