@@ -17,7 +17,7 @@ from hrtml_plugins.humans import (
     sample_population,
 )
 from hrtml_plugins.humans.phrasings import NO, PERSONAS, PHRASINGS, WHEN, YES
-from hrtml_plugins.llm_backends.rules.language import understand
+from hrtml_plugins.llm_backends.rules.understand import understand
 from pydantic import ValidationError
 
 from hrtml_core.framework.humans import HumanSource, HumanView, RobotMessage

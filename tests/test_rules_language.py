@@ -12,18 +12,10 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from hrtml_plugins.llm_backends.rules.language import (
-    Intent,
-    correct_typo,
-    normalize,
-    understand,
-)
-from hrtml_plugins.llm_backends.rules.revise import (
-    classify,
-    previous_unclear,
-    revise,
-    revise_message,
-)
+from hrtml_plugins.llm_backends.rules.meaning import Intent
+from hrtml_plugins.llm_backends.rules.normalize import correct_typo, normalize
+from hrtml_plugins.llm_backends.rules.revise import revise, revise_message
+from hrtml_plugins.llm_backends.rules.understand import classify, previous_unclear, understand
 
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.recipes import standard_subtasks

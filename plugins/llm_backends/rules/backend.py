@@ -32,7 +32,7 @@ class RulesBackend:
         if kind == RequestKind.GENERATE_GRAPH:
             answer = GraphAnswer(subtasks=standard_subtasks(s.layout, s.order))
         elif kind == RequestKind.CLASSIFY:
-            from hrtml_plugins.llm_backends.rules.language import classify
+            from hrtml_plugins.llm_backends.rules.understand import classify
 
             answer = classify(s.message, s)
         elif kind == RequestKind.REVISE:
