@@ -72,6 +72,7 @@ DIRECTION_WORDS = {"left": "left", "right": "right", "up": "up", "down": "down",
                    "downward": "down", "upwards": "up", "downwards": "down"}
 
 PLURAL = {"onion": "onions", "tomato": "tomatoes", "dish": "dishes", "soup": "soups"}
+ARTICLE = {"onion": "an onion", "tomato": "a tomato", "dish": "a dish", "soup": "the soup"}
 
 STATION_TILES: dict[str, str] = {
     "pot": "P", "pots": "P", "window": "S", "onionbox": "O", "tomatobox": "T", "dishbox": "D",

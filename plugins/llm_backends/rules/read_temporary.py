@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hrtml_plugins.llm_backends.rules.clauses import Clause, doer_of, mention_list
-from hrtml_plugins.llm_backends.rules.lexicon import SPECIFIC_ACTIONS
+from hrtml_plugins.llm_backends.rules.lexicon import ARTICLE, SPECIFIC_ACTIONS
 from hrtml_plugins.llm_backends.rules.meaning import Intent, Understanding
 from hrtml_plugins.llm_backends.rules.places import Mention, counter_for, station_positions
 from hrtml_plugins.llm_backends.rules.scene import Scene
@@ -78,8 +78,8 @@ def _delivery_request(message: str, c: Clause, counters: list[Mention],
     """ "Bring me a dish (on counter 7)": get the item, leave it on a counter for the human."""
     item = _one_item(c, ctx)
     if item is None:
-        return "What should I bring you: " + ", ".join(
-            f"{'an' if i == 'onion' else 'a'} {i}" for i in ctx.ingredients()) + " or a dish?"
+        return ("What should I bring you: "
+                + ", ".join(ARTICLE[i] for i in ctx.ingredients()) + " or a dish?")
     if errors:
         return f"{errors[0].error}. Where should I put the {item}?"
     counter, notes = _first_counter(counters, ctx)

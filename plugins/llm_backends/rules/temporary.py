@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from itertools import pairwise
 
-from hrtml_plugins.llm_backends.rules.lexicon import PLURAL
+from hrtml_plugins.llm_backends.rules.lexicon import ARTICLE, PLURAL
 from hrtml_plugins.llm_backends.rules.meaning import Understanding
 from hrtml_plugins.llm_backends.rules.work import Work, counter_near
 
@@ -18,8 +18,6 @@ from hrtml_core.graph.revisions import AddEmergency, SetParents
 from hrtml_core.graph.subtask import Subtask, TaskType
 from hrtml_core.kitchen.layout import Cell
 from hrtml_core.kitchen.usable import pot_can_start, pot_takes
-
-_ARTICLE = {"onion": "an onion", "tomato": "a tomato", "dish": "a dish", "soup": "the soup"}
 
 
 def emergency(w: Work, name: str, task_type: TaskType, item: str | None = None,
@@ -115,17 +113,17 @@ def bring(u: Understanding, w: Work) -> str:
         got = _get_steps(item, w, exclude=[counter, *counters])
         if got is None:
             return ("There is no soup cooking yet, so I can't bring you one." if item == "soup"
-                    else f"I can't get {_ARTICLE[item]} right now.")
+                    else f"I can't get {ARTICLE[item]} right now.")
         steps += got
         steps.append(emergency(w, f"Put {item} on counter {counter}", TaskType.PUTTING,
                                item=item, targets=[counter],
-                               note=f"the robot brings the human {_ARTICLE[item]}"))
+                               note=f"the robot brings the human {ARTICLE[item]}"))
         counters.append(counter)
     if not counters:
         return "I found no counter we can both reach to leave it on."
     chain(w, steps)
     where = " and ".join(f"counter {c} {w.cell_text(c)}" for c in counters)
-    what = _ARTICLE[item] if len(counters) == 1 else f"{len(counters)} {PLURAL[item]}"
+    what = ARTICLE[item] if len(counters) == 1 else f"{len(counters)} {PLURAL[item]}"
     if u.near_human or u.counter is None:
         return f"On it: I'll bring you {what} on {where}."
     return f"On it: I'll put {what} on {where}."
@@ -134,12 +132,12 @@ def bring(u: Understanding, w: Work) -> str:
 def fetch(u: Understanding, w: Work) -> str:
     item = u.items[0]
     if w.holding == item:
-        return f"I'm already holding {_ARTICLE[item]}."
+        return f"I'm already holding {ARTICLE[item]}."
     steps = _get_steps(item, w)
     if not steps:
-        return f"I can't get {_ARTICLE[item]} right now."
+        return f"I can't get {ARTICLE[item]} right now."
     chain(w, steps)
-    return f"On it: I'll grab {_ARTICLE[item]}."
+    return f"On it: I'll grab {ARTICLE[item]}."
 
 
 def _open_pots(w: Work, named: list[int]) -> list[int]:
@@ -164,14 +162,14 @@ def fill_pot(u: Understanding, w: Work) -> str:
     for n in range(times):
         got = _get_steps(item, w)
         if got is None:
-            return f"I can't get {_ARTICLE[item]} right now."
+            return f"I can't get {ARTICLE[item]} right now."
         steps += got
         steps.append(emergency(w, f"Put {item} in pot", TaskType.PUTTING, item=item,
-                               targets=pots, note=f"the robot adds {_ARTICLE[item]} to the "
+                               targets=pots, note=f"the robot adds {ARTICLE[item]} to the "
                                "pot"))
     chain(w, steps)
     which = f"pot {pots[0]}" if len(pots) == 1 else "the pot"
-    what = _ARTICLE[item] if times == 1 else f"{times} {PLURAL[item]}"
+    what = ARTICLE[item] if times == 1 else f"{times} {PLURAL[item]}"
     return f"On it: {what} into {which}."
 
 
