@@ -1,6 +1,6 @@
 """HRT-ML's subtask graph: the schema, the DAG, its revisions and the standard recipe graph."""
 
-from hrtml_core.graph.graph import GraphError, SubtaskGraph, allowed_tiles, validate
+from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.recipes import standard_subtasks
 from hrtml_core.graph.revisions import (
     AddEmergency,
@@ -13,6 +13,7 @@ from hrtml_core.graph.revisions import (
     SetParents,
 )
 from hrtml_core.graph.subtask import Status, Subtask, SubtaskList, TaskType
+from hrtml_core.graph.validation import GraphError, allowed_tiles, validate
 
 __all__ = [
     "AddEmergency", "AddSubtask", "GraphError", "InsertHandoff", "RemoveSubtask", "Revision",

@@ -5,157 +5,30 @@ it is built or revised: a revision that would break it is refused with the
 reasons and the graph stays as it was. Statuses change during a trial (the
 Manager marks subtasks executing, done or failed); `refresh` derives which
 subtasks are ready from their parents.
+
+This module is the container and its queries; the checks live in
+`validation`, edge costs and priorities in `priorities`, and what each
+revision does in `apply_revisions`.
 """
 
 from __future__ import annotations
 
 import copy
-from collections import Counter
 from collections.abc import Iterable
 from typing import Any
 
-import networkx as nx
-
-from hrtml_core.errors import HrtmlError
-from hrtml_core.graph.revisions import (
-    AddEmergency,
-    AddSubtask,
-    InsertHandoff,
-    RemoveSubtask,
-    Revision,
-    SetNotes,
-    SetParents,
-)
-from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask, TaskType
+from hrtml_core.graph import priorities
+from hrtml_core.graph.apply_revisions import apply_revision
+from hrtml_core.graph.revisions import Revision
+from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask
+from hrtml_core.graph.validation import GraphError, build_digraph, validate
 from hrtml_core.kitchen.layout import Layout, Order
 
-UNREACHABLE_COST = 50
-"""Edge cost used when no path joins two subtasks' positions (keeps priorities finite)."""
-
-_ALLOWED_TILES: dict[tuple[TaskType, str | None], frozenset[str]] = {
-    (TaskType.GETTING, "onion"): frozenset("OX"),
-    (TaskType.GETTING, "tomato"): frozenset("TX"),
-    (TaskType.GETTING, "dish"): frozenset("DX"),
-    (TaskType.GETTING, "soup"): frozenset("PX"),
-    (TaskType.PUTTING, "onion"): frozenset("PX"),
-    (TaskType.PUTTING, "tomato"): frozenset("PX"),
-    (TaskType.PUTTING, "dish"): frozenset("X"),
-    (TaskType.PUTTING, "soup"): frozenset("SX"),
-    (TaskType.OPERATING, None): frozenset("P"),
-}
-_TILE_WORDS = {"O": "onion dispenser", "T": "tomato dispenser", "D": "dish dispenser",
-               "X": "counter", "P": "pot", "S": "serving window"}
+__all__ = ["GraphError", "SubtaskGraph"]
+"""GraphError is re-exported for importers of `hrtml_core.graph.graph` that predate the split."""
 
 _FINISHED = frozenset({Status.SUCCESS})
 _KEEP = frozenset({Status.SUCCESS, Status.EXECUTING, Status.EMERGENCY})
-
-
-class GraphError(HrtmlError):
-    """A graph or revision that is refused; `reasons` says why."""
-
-    def __init__(self, reasons: list[str]) -> None:
-        self.reasons = reasons
-        super().__init__("; ".join(reasons))
-
-
-def allowed_tiles(task_type: TaskType, item: str | None) -> frozenset[str]:
-    """Tile characters a subtask of this type and item may target."""
-    return _ALLOWED_TILES.get((task_type, item), frozenset())
-
-
-def validate(subtasks: list[Subtask], layout: Layout, order: Order | None) -> list[str]:
-    """Every reason the subtasks do not make a usable graph (empty when fine)."""
-    reasons: list[str] = []
-    ids = [s.id for s in subtasks]
-    dupes = sorted(i for i, n in Counter(ids).items() if n > 1)
-    if dupes:
-        reasons.append(f"duplicate subtask ids {dupes}")
-    known = set(ids)
-    n_pos = len(layout.positions)
-    for s in subtasks:
-        missing = [p for p in s.parents if p not in known]
-        if missing:
-            reasons.append(f"subtask {s.id} has unknown parents {missing}")
-        if s.id in s.parents:
-            reasons.append(f"subtask {s.id} is its own parent")
-        if s.task_type == TaskType.MOVING:
-            if s.destination is None or not layout.is_free(tuple(s.destination)):
-                reasons.append(f"subtask {s.id} moves to {s.destination}, which is not a "
-                               "floor cell")
-            continue
-        if s.task_type in (TaskType.GETTING, TaskType.PUTTING) and s.item is None:
-            reasons.append(f"subtask {s.id} ({s.task_type.value}) names no item")
-            continue
-        if s.task_type == TaskType.OPERATING and s.item is not None:
-            reasons.append(f"subtask {s.id} operates a pot but names an item ({s.item})")
-            continue
-        if not s.targets:
-            reasons.append(f"subtask {s.id} has no target positions")
-        allowed = allowed_tiles(s.task_type, s.item)
-        for t in s.targets:
-            if not 0 <= t < n_pos:
-                reasons.append(f"subtask {s.id} targets unknown position {t} "
-                               f"(ids run from 0 to {n_pos - 1})")
-            elif layout.positions[t].tile.value not in allowed:
-                kinds = " or ".join(sorted(_TILE_WORDS[c] for c in allowed))
-                reasons.append(f"subtask {s.id} ({s.name}) targets position {t}, a "
-                               f"{layout.positions[t].kind}; expected a {kinds}")
-    if reasons:
-        return reasons
-    g = _digraph(subtasks)
-    if not nx.is_directed_acyclic_graph(g):
-        cycle = nx.find_cycle(g)
-        reasons.append("the graph has a cycle: " + " -> ".join(str(a) for a, _ in cycle))
-        return reasons
-    if order is not None:
-        problem = _coverage_problem(subtasks, g, layout, order)
-        if problem:
-            reasons.append(problem)
-    return reasons
-
-
-def _digraph(subtasks: Iterable[Subtask]) -> nx.DiGraph:
-    g = nx.DiGraph()
-    for s in subtasks:
-        g.add_node(s.id)
-    for s in subtasks:
-        for p in s.parents:
-            g.add_edge(p, s.id)
-    return g
-
-
-def _targets_tile(s: Subtask, layout: Layout, tile: str) -> bool:
-    return any(layout.positions[t].tile.value == tile for t in s.targets)
-
-
-def _coverage_problem(subtasks: list[Subtask], g: nx.DiGraph, layout: Layout,
-                      order: Order) -> str | None:
-    """Why the graph does not make and serve the order's soup, or None."""
-    by_id = {s.id: s for s in subtasks}
-    need = Counter(order.ingredients)
-    serves = [s for s in subtasks if s.task_type == TaskType.PUTTING and s.item == "soup"
-              and _targets_tile(s, layout, "S")]
-    if not serves:
-        return "no subtask serves the soup (PUTTING soup on a serving window)"
-    for serve in serves:
-        above = nx.ancestors(g, serve.id)
-        plates = [by_id[i] for i in above if by_id[i].task_type == TaskType.GETTING
-                  and by_id[i].item == "soup" and _targets_tile(by_id[i], layout, "P")]
-        for plate in plates:
-            before_plate = nx.ancestors(g, plate.id)
-            has_dish = any(by_id[i].task_type == TaskType.GETTING and by_id[i].item == "dish"
-                           for i in before_plate)
-            cooks = [by_id[i] for i in before_plate if by_id[i].task_type == TaskType.OPERATING]
-            for cook in cooks:
-                puts = Counter(by_id[i].item for i in nx.ancestors(g, cook.id)
-                               if by_id[i].task_type == TaskType.PUTTING
-                               and by_id[i].item in need
-                               and _targets_tile(by_id[i], layout, "P"))
-                if has_dish and all(puts[k] >= n for k, n in need.items()):
-                    return None
-    return (f"the graph does not cover the recipe ({order.describe()}) through to serving: "
-            "serving needs a soup plated from a pot with a dish, after cooking started on "
-            "a pot that got every ingredient")
 
 
 class SubtaskGraph:
@@ -177,7 +50,7 @@ class SubtaskGraph:
 
     def _set(self, items: list[Subtask]) -> None:
         self._nodes: dict[int, Subtask] = {s.id: s for s in sorted(items, key=lambda s: s.id)}
-        self.g = _digraph(self._nodes.values())
+        self.g = build_digraph(self._nodes.values())
         if self.costs is not None:
             self.compute_priorities(self.costs)
         self.refresh()
@@ -298,7 +171,7 @@ class SubtaskGraph:
         items = {s.id: s.model_copy(deep=True) for s in self._nodes.values()}
         notes: list[str] = []
         for rev in revs:
-            notes.extend(_apply_one(items, rev, self.layout))
+            notes.extend(apply_revision(items, rev, self.layout))
         candidate = list(items.values())
         reasons = validate(candidate, self.layout, self.order)
         if reasons:
@@ -315,23 +188,11 @@ class SubtaskGraph:
 
         `table` is a planner cost table (`hrtml_core.planning.costs.cost_table`).
         """
-        a, b = self._nodes[parent], self._nodes[child]
-        best: int | None = None
-        for s in a.targets:
-            for t in b.targets:
-                v = table.between(s, t)
-                if v is not None and (best is None or v < best):
-                    best = v
-        return UNREACHABLE_COST if best is None else best
+        return priorities.edge_cost(self._nodes[parent], self._nodes[child], table)
 
     def compute_priorities(self, table: Any) -> None:
         """Priority = largest accumulated edge cost from the node to a sink."""
-        for node_id in reversed(list(nx.topological_sort(self.g))):
-            kids = list(self.g.successors(node_id))
-            self._nodes[node_id].priority = float(max(
-                (self.edge_cost(node_id, k, table) + self._nodes[k].priority for k in kids),
-                default=0,
-            ))
+        priorities.compute_priorities(self._nodes, self.g, table)
 
     # ---------------------------------------------------------- rendering --
     def to_text(self, table: Any | None = None) -> str:
@@ -363,82 +224,3 @@ class SubtaskGraph:
                 for p, c in sorted(self.g.edges)
             ],
         }
-
-
-def _apply_one(items: dict[int, Subtask], rev: Revision, layout: Layout) -> list[str]:
-    """Apply one revision to a working copy of the nodes; GraphError if it cannot apply."""
-    def need(i: int) -> Subtask:
-        if i not in items:
-            raise GraphError([f"no subtask {i} (ids: {sorted(items)})"])
-        return items[i]
-
-    if isinstance(rev, AddSubtask | AddEmergency):
-        node = rev.subtask.model_copy(deep=True)
-        if node.id in items:
-            raise GraphError([f"subtask id {node.id} is already used"])
-        if isinstance(rev, AddEmergency):
-            node.status = Status.EMERGENCY
-            node.parents = []
-        else:
-            node.status = Status.UNKNOWN
-            for child in rev.children:
-                need(child).parents.append(node.id)
-        items[node.id] = node
-        kind = "temporary subtask" if isinstance(rev, AddEmergency) else "subtask"
-        return [f"added {kind} {node.id} ({node.name})"]
-    if isinstance(rev, RemoveSubtask):
-        gone = need(rev.id)
-        del items[rev.id]
-        for s in items.values():
-            if rev.id in s.parents:
-                s.parents = [p for p in s.parents if p != rev.id]
-                s.parents += [p for p in gone.parents if p not in s.parents]
-        return [f"removed subtask {rev.id} ({gone.name})"]
-    if isinstance(rev, SetParents):
-        need(rev.id).parents = list(dict.fromkeys(rev.parents))
-        return [f"subtask {rev.id} now waits for {rev.parents or 'nothing'}"]
-    if isinstance(rev, SetNotes):
-        for i in rev.ids:
-            node = need(i)
-            node.notes = rev.notes
-            if rev.preferred is not None:
-                node.preferred = rev.preferred
-        who = f" ({rev.preferred})" if rev.preferred else ""
-        return [f"notes on {rev.ids}: {rev.notes}{who}"]
-    if isinstance(rev, InsertHandoff):
-        return _handoff(items, rev, layout, need)
-    raise GraphError([f"unknown revision {rev!r}"])
-
-
-def _handoff(items: dict[int, Subtask], rev: InsertHandoff, layout: Layout, need) -> list[str]:
-    get = need(rev.after)
-    if get.task_type != TaskType.GETTING or get.item is None:
-        raise GraphError([f"a hand-off goes after a GETTING subtask; {rev.after} is "
-                          f"{get.task_type.value}"])
-    if not 0 <= rev.counter < len(layout.positions) or \
-            layout.positions[rev.counter].tile.value != "X":
-        raise GraphError([f"position {rev.counter} is not a counter"])
-    kids = [s for s in items.values() if rev.after in s.parents
-            and s.task_type == TaskType.PUTTING and s.item == get.item]
-    if not kids:
-        raise GraphError([f"nothing puts the {get.item} of subtask {rev.after} anywhere"])
-    nxt = max(items) + 1
-    item = get.item
-    put = Subtask(id=nxt, name=f"Put {item} on counter {rev.counter}",
-                  task_type=TaskType.PUTTING, item=item, targets=[rev.counter],
-                  parents=[rev.after], preferred=rev.giver, soup=get.soup,
-                  notes=f"hand-off: {rev.giver} puts it here" if rev.giver else "")
-    take = Subtask(id=nxt + 1, name=f"Get {item} from counter {rev.counter}",
-                   task_type=TaskType.GETTING, item=item, targets=[rev.counter],
-                   parents=[nxt], preferred=rev.taker, soup=get.soup,
-                   notes=f"hand-off: {rev.taker} takes it from here" if rev.taker else "")
-    items[put.id] = put
-    items[take.id] = take
-    if rev.giver is not None:
-        get.preferred = rev.giver
-    for kid in kids:
-        kid.parents = [take.id if p == rev.after else p for p in kid.parents]
-        if rev.taker is not None:
-            kid.preferred = rev.taker
-    return [f"inserted hand-off of the {item} through counter {rev.counter}: "
-            f"subtasks {put.id} and {take.id}"]

@@ -11,8 +11,9 @@ from collections.abc import Callable
 
 from pydantic import BaseModel
 
-from hrtml_core.graph.graph import GraphError, SubtaskGraph
+from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.subtask import OPEN_STATUSES, Subtask, TaskType
+from hrtml_core.graph.validation import GraphError
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.kitchen.state import Item, Soup
 from hrtml_core.reasoning.requests import (
