@@ -98,7 +98,7 @@ class HrtmlSide:
         kitchen = getattr(adapter, "kitchen", None)
         if kitchen is not None and getattr(kitchen, "layout", None) is not None:
             return kitchen.layout
-        from hrtml_core.kitchen.layout_files import parse_overcooked
+        from hrtml_core.kitchen.layout_overcooked import parse_overcooked
 
         return parse_overcooked(self.text, f"{self.name}.layout", self.name)
 

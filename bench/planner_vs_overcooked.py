@@ -70,7 +70,7 @@ def timer_overhead_ns() -> float:
 
 
 def hrtml_side(name: str, text: str, oc: dict, repeats: int) -> dict[str, Any]:
-    from hrtml_core.kitchen.layout_files import parse_overcooked
+    from hrtml_core.kitchen.layout_overcooked import parse_overcooked
     from hrtml_core.planning import build_cost_table
 
     layout = parse_overcooked(text, f"{name}.layout", name)

@@ -15,7 +15,7 @@ import pytest
 from hrtml_core.kitchen import Kitchen, Layout, builtin_layout_names, load_layout
 from hrtml_core.kitchen.actions import ACTION_OF, DIRECTION_OF
 from hrtml_core.kitchen.fluency import critical_cells, fluency, free_cell_graph
-from hrtml_core.kitchen.layout_files import parse_overcooked
+from hrtml_core.kitchen.layout_overcooked import parse_overcooked
 
 HRTML_LAYOUTS = ("easy", "medium", "hard")
 CLASSIC_LAYOUTS = {  # name -> seed of its golden trajectory

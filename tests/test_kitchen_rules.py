@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from hrtml_core.kitchen import ActionError, EventKind, Kitchen, Soup, load_layout
-from hrtml_core.kitchen.layout_files import parse_native
+from hrtml_core.kitchen.layout_toml import parse_native
 from hrtml_core.kitchen.render import render_layout, render_state
 from hrtml_core.kitchen.scoring import partial_credit
 

@@ -10,7 +10,8 @@ import pytest
 
 from hrtml_core.errors import LayoutError
 from hrtml_core.kitchen import builtin_layout_names, load_layout
-from hrtml_core.kitchen.layout_files import parse_native, parse_overcooked
+from hrtml_core.kitchen.layout_overcooked import parse_overcooked
+from hrtml_core.kitchen.layout_toml import parse_native
 
 GOOD = '''name = "tiny"
 grid = """

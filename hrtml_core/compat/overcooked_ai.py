@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import Any
 
 from hrtml_core.kitchen.layout import Layout, recipe_key
-from hrtml_core.kitchen.layout_files import parse_overcooked
+from hrtml_core.kitchen.layout_overcooked import parse_overcooked
 from hrtml_core.kitchen.rules import Kitchen as CoreKitchen
 from hrtml_core.kitchen.state import Item, KitchenState, Soup, StepResult
 

@@ -1,0 +1,110 @@
+"""The checks both layout formats end in, and where in the file a problem is.
+
+The native TOML reader and the Overcooked-AI reader both hand their grid rows
+and orders here, so that the same problem gets the same `LayoutError` (file,
+line, problem, what was expected) whichever format it came in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from hrtml_core.errors import LayoutError
+from hrtml_core.kitchen.layout import INGREDIENTS, Cell, Order
+
+GRID_CHARS = set(" XPOTDS12")
+
+
+def row_lines(text: str, rows: Sequence[str], after_line: int) -> list[int | None]:
+    """1-based file line of each grid row: the next line at or after `after_line` holding it."""
+    lines = text.splitlines()
+    found: list[int | None] = []
+    cursor = max(after_line - 1, 0)
+    for row in rows:
+        probe = row.strip()
+        hit = None
+        for i in range(cursor, len(lines)):
+            if probe and probe in lines[i]:
+                hit = i
+                break
+        if hit is None:
+            found.append(None)
+        else:
+            found.append(hit + 1)
+            cursor = hit + 1
+    return found
+
+
+def parse_grid(
+    rows: Sequence[str], source: str, lines: Sequence[int | None]
+) -> tuple[tuple[str, ...], tuple[Cell, Cell]]:
+    """Validate grid rows; return the terrain (starts as floor) and the two starts."""
+    if not rows:
+        raise LayoutError(source, "the grid is empty", expected="rows of tile characters")
+    width = len(rows[0])
+    starts: dict[str, list[Cell]] = {"1": [], "2": []}
+    for y, row in enumerate(rows):
+        line = lines[y] if y < len(lines) else None
+        if len(row) != width:
+            raise LayoutError(
+                source,
+                f"ragged grid: row {y} is {len(row)} cells wide, row 0 is {width}",
+                line,
+                "every row the same width",
+            )
+        for x, ch in enumerate(row):
+            if ch in "3456789":
+                raise LayoutError(source, f"chef start {ch!r} at ({x}, {y}): hrtml kitchens have "
+                                  "two chefs", line, "only the starts 1 and 2")
+            if ch not in GRID_CHARS:
+                raise LayoutError(source, f"unknown character {ch!r} at ({x}, {y})", line,
+                                  "one of ' ', X, P, O, T, D, S, 1, 2")
+            if ch in starts:
+                starts[ch].append((x, y))
+            on_border = y in (0, len(rows) - 1) or x in (0, width - 1)
+            if on_border and ch in " 12":
+                raise LayoutError(source, f"open border: cell ({x}, {y}) is floor", line,
+                                  "counters or stations all around the edge")
+    for digit, cells in starts.items():
+        if len(cells) != 1:
+            raise LayoutError(source, f"start {digit!r} appears {len(cells)} times",
+                              lines[0] if lines else None, f"exactly one {digit!r} in the grid")
+    terrain = tuple(row.replace("1", " ").replace("2", " ") for row in rows)
+    kinds = set("".join(terrain))
+    for ch, what in (("P", "pot"), ("D", "dish dispenser"), ("S", "serving window")):
+        if ch not in kinds:
+            raise LayoutError(source, f"the kitchen has no {what}", lines[0] if lines else None,
+                              f"at least one {ch!r}")
+    if "O" not in kinds and "T" not in kinds:
+        raise LayoutError(source, "the kitchen has no ingredient dispenser",
+                          lines[0] if lines else None, "at least one 'O' or 'T'")
+    return terrain, (starts["1"][0], starts["2"][0])
+
+
+def check_orders(orders: Sequence[Order], terrain: Sequence[str], capacity: int, source: str,
+                 order_lines: Sequence[int | None]) -> None:
+    kinds = set("".join(terrain))
+    seen: set[tuple[str, ...]] = set()
+    for i, order in enumerate(orders):
+        line = order_lines[i] if i < len(order_lines) else None
+        if not order.ingredients:
+            raise LayoutError(source, f"order {i + 1} has no ingredients", line,
+                              "1 to 3 of onion, tomato")
+        for ing in order.ingredients:
+            if ing not in INGREDIENTS:
+                raise LayoutError(source, f"order {i + 1}: unknown ingredient {ing!r}", line,
+                                  "onion or tomato")
+            if {"onion": "O", "tomato": "T"}[ing] not in kinds:
+                raise LayoutError(source, f"order {i + 1} needs {ing} but the grid has no "
+                                  f"{ing} dispenser", line,
+                                  f"a {'O' if ing == 'onion' else 'T'} in the grid")
+        if len(order.ingredients) > capacity:
+            raise LayoutError(source, f"order {i + 1} has {len(order.ingredients)} ingredients "
+                              f"but a pot holds {capacity}", line,
+                              f"at most {capacity} ingredients")
+        if order.recipe in seen:
+            raise LayoutError(source, f"order {i + 1} repeats the recipe {list(order.recipe)}",
+                              line, "each recipe once")
+        seen.add(order.recipe)
+    if not orders:
+        raise LayoutError(source, "the layout has no orders", None, "at least one [[orders]]")
