@@ -22,7 +22,11 @@ INGREDIENTS: tuple[str, ...] = ("onion", "tomato")
 
 
 class Tile(StrEnum):
-    """Terrain characters, as in Overcooked-AI's grids."""
+    """Terrain characters, as in Overcooked-AI's grids.
+
+    Code asks a tile what it is (`is_pot`, `dispenses`, ...) rather than
+    comparing its letter. A Tile is a `str`, equal to its letter.
+    """
 
     FLOOR = " "
     COUNTER = "X"
@@ -32,16 +36,52 @@ class Tile(StrEnum):
     DISH = "D"
     SERVING = "S"
 
+    @property
+    def kind(self) -> str:
+        """Readable tile name ("counter", "pot", "onion dispenser", ..., "floor")."""
+        return TILE_NAMES.get(self, "floor")
 
-INTERACTABLE: frozenset[str] = frozenset("XPOTDS")
+    @property
+    def is_counter(self) -> bool:
+        return self is Tile.COUNTER
+
+    @property
+    def is_pot(self) -> bool:
+        return self is Tile.POT
+
+    @property
+    def is_serving(self) -> bool:
+        """Whether this is a serving window."""
+        return self is Tile.SERVING
+
+    @property
+    def is_dispenser(self) -> bool:
+        """Whether this hands out an item (onion, tomato or dish dispenser)."""
+        return self in _DISPENSES
+
+    @property
+    def dispenses(self) -> str | None:
+        """The item this dispenser hands out ("onion", "tomato", "dish"), else None."""
+        return _DISPENSES.get(self)
+
+    @classmethod
+    def dispenser_of(cls, item: str) -> Tile:
+        """The dispenser tile of an item ("onion", "tomato" or "dish"); KeyError otherwise."""
+        return _DISPENSER_OF[item]
+
+
+_DISPENSES: dict[Tile, str] = {Tile.ONION: "onion", Tile.TOMATO: "tomato", Tile.DISH: "dish"}
+_DISPENSER_OF: dict[str, Tile] = {item: tile for tile, item in _DISPENSES.items()}
+INTERACTABLE: frozenset[str] = frozenset(t for t in Tile if t is not Tile.FLOOR)
 TILE_NAMES: dict[str, str] = {
-    "X": "counter",
-    "P": "pot",
-    "O": "onion dispenser",
-    "T": "tomato dispenser",
-    "D": "dish dispenser",
-    "S": "serving window",
+    Tile.COUNTER: "counter",
+    Tile.POT: "pot",
+    Tile.ONION: "onion dispenser",
+    Tile.TOMATO: "tomato dispenser",
+    Tile.DISH: "dish dispenser",
+    Tile.SERVING: "serving window",
 }
+"""Readable names of the interactable tiles (keys are Tiles, equal to their letters)."""
 
 
 class Position(BaseModel):
@@ -61,7 +101,30 @@ class Position(BaseModel):
     @property
     def kind(self) -> str:
         """Readable tile name ("counter", "pot", ...)."""
-        return TILE_NAMES[self.tile.value]
+        return self.tile.kind
+
+    @property
+    def is_counter(self) -> bool:
+        return self.tile == Tile.COUNTER
+
+    @property
+    def is_pot(self) -> bool:
+        return self.tile == Tile.POT
+
+    @property
+    def is_serving(self) -> bool:
+        """Whether this is a serving window."""
+        return self.tile == Tile.SERVING
+
+    @property
+    def is_dispenser(self) -> bool:
+        """Whether this is an onion, tomato or dish dispenser."""
+        return self.tile.is_dispenser
+
+    @property
+    def dispenses(self) -> str | None:
+        """The item this dispenser hands out ("onion", "tomato", "dish"), else None."""
+        return self.tile.dispenses
 
 
 def recipe_key(ingredients: tuple[str, ...] | list[str]) -> tuple[str, ...]:
@@ -163,6 +226,7 @@ class Layout:
         return len(self.terrain)
 
     def tile(self, cell: Cell) -> str:
+        """The terrain character at an in-bounds cell (a chef's start is floor)."""
         x, y = cell
         return self.terrain[y][x]
 
@@ -172,7 +236,7 @@ class Layout:
 
     def is_free(self, cell: Cell) -> bool:
         """Whether a chef can stand on the cell (floor)."""
-        return self.in_bounds(cell) and self.tile(cell) == " "
+        return self.in_bounds(cell) and self.tile(cell) == Tile.FLOOR
 
     @cached_property
     def free_cells(self) -> tuple[Cell, ...]:
@@ -181,7 +245,7 @@ class Layout:
             (x, y)
             for y, row in enumerate(self.terrain)
             for x, ch in enumerate(row)
-            if ch == " "
+            if ch == Tile.FLOOR
         )
 
     @cached_property
@@ -209,15 +273,45 @@ class Layout:
         return self.positions[position_id]
 
     def positions_of(self, tile: Tile | str) -> tuple[Position, ...]:
+        """Positions of one tile kind, in id order."""
         t = Tile(tile)
         return tuple(p for p in self.positions if p.tile == t)
+
+    # Named accessors by tile kind. Each is a tuple of Position objects in id
+    # order (use `p.id` for position ids, `p.cell` for grid cells).
+    @cached_property
+    def counters(self) -> tuple[Position, ...]:
+        return self.positions_of(Tile.COUNTER)
+
+    @cached_property
+    def pots(self) -> tuple[Position, ...]:
+        return self.positions_of(Tile.POT)
+
+    @cached_property
+    def serving(self) -> tuple[Position, ...]:
+        """The serving windows."""
+        return self.positions_of(Tile.SERVING)
+
+    @cached_property
+    def onion_dispensers(self) -> tuple[Position, ...]:
+        return self.positions_of(Tile.ONION)
+
+    @cached_property
+    def tomato_dispensers(self) -> tuple[Position, ...]:
+        return self.positions_of(Tile.TOMATO)
+
+    @cached_property
+    def dish_dispensers(self) -> tuple[Position, ...]:
+        return self.positions_of(Tile.DISH)
+
+    def dispensers(self, item: str) -> tuple[Position, ...]:
+        """Dispensers of an item ("onion", "tomato" or "dish"); KeyError for another item."""
+        return self.positions_of(Tile.dispenser_of(item))
 
     @cached_property
     def ingredients_available(self) -> frozenset[str]:
         kinds = {ch for row in self.terrain for ch in row}
-        return frozenset(
-            name for name, ch in (("onion", "O"), ("tomato", "T")) if ch in kinds
-        )
+        return frozenset(name for name in INGREDIENTS if Tile.dispenser_of(name) in kinds)
 
     def order_value(self, ingredients: tuple[str, ...]) -> int | None:
         """Points of a listed recipe, or None when it is on no order."""

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from hrtml_core.errors import LayoutError
-from hrtml_core.kitchen.layout import INGREDIENTS, Cell, Order
+from hrtml_core.kitchen.layout import INGREDIENTS, Cell, Order, Tile
 
 GRID_CHARS = set(" XPOTDS12")
 
@@ -71,11 +71,11 @@ def parse_grid(
                               lines[0] if lines else None, f"exactly one {digit!r} in the grid")
     terrain = tuple(row.replace("1", " ").replace("2", " ") for row in rows)
     kinds = set("".join(terrain))
-    for ch, what in (("P", "pot"), ("D", "dish dispenser"), ("S", "serving window")):
-        if ch not in kinds:
-            raise LayoutError(source, f"the kitchen has no {what}", lines[0] if lines else None,
-                              f"at least one {ch!r}")
-    if "O" not in kinds and "T" not in kinds:
+    for tile in (Tile.POT, Tile.DISH, Tile.SERVING):
+        if tile not in kinds:
+            raise LayoutError(source, f"the kitchen has no {tile.kind}",
+                              lines[0] if lines else None, f"at least one {tile.value!r}")
+    if Tile.ONION not in kinds and Tile.TOMATO not in kinds:
         raise LayoutError(source, "the kitchen has no ingredient dispenser",
                           lines[0] if lines else None, "at least one 'O' or 'T'")
     return terrain, (starts["1"][0], starts["2"][0])
@@ -94,10 +94,10 @@ def check_orders(orders: Sequence[Order], terrain: Sequence[str], capacity: int,
             if ing not in INGREDIENTS:
                 raise LayoutError(source, f"order {i + 1}: unknown ingredient {ing!r}", line,
                                   "onion or tomato")
-            if {"onion": "O", "tomato": "T"}[ing] not in kinds:
+            if Tile.dispenser_of(ing) not in kinds:
                 raise LayoutError(source, f"order {i + 1} needs {ing} but the grid has no "
                                   f"{ing} dispenser", line,
-                                  f"a {'O' if ing == 'onion' else 'T'} in the grid")
+                                  f"a {Tile.dispenser_of(ing).value} in the grid")
         if len(order.ingredients) > capacity:
             raise LayoutError(source, f"order {i + 1} has {len(order.ingredients)} ingredients "
                               f"but a pot holds {capacity}", line,

@@ -13,7 +13,7 @@ import re
 from pathlib import Path
 
 from hrtml_core.errors import LayoutError
-from hrtml_core.kitchen.layout import INGREDIENTS, Layout, Order, Rules, Trial, recipe_key
+from hrtml_core.kitchen.layout import INGREDIENTS, Layout, Order, Rules, Tile, Trial, recipe_key
 from hrtml_core.kitchen.layout_checks import check_orders, parse_grid, row_lines
 
 _OVERCOOKED_KEYS = {
@@ -84,7 +84,7 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
     menu = recipes_of("start_all_orders")
     if not menu:
         menu = [r for r in all_recipes(capacity) if all(
-            {"onion": "O", "tomato": "T"}[i] in "".join(terrain) for i in r)] or all_recipes(
+            Tile.dispenser_of(i) in "".join(terrain) for i in r)] or all_recipes(
                 capacity)
     bonus = {recipe_key(r) for r in recipes_of("start_bonus_orders")}
     if not bonus <= {recipe_key(r) for r in menu}:

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from hrtml_core.kitchen.actions import ARROW
-from hrtml_core.kitchen.layout import Cell, Layout
+from hrtml_core.kitchen.layout import Cell, Layout, Tile
 from hrtml_core.kitchen.state import Item, KitchenState, Soup
 
 _ITEM_CHAR = {"onion": "o", "tomato": "t", "dish": "d"}
@@ -78,7 +78,7 @@ def render_state(layout: Layout, state: KitchenState) -> str:
                 cells.append(f"{chefs[cell]}{ARROW[chef.facing]}{held}")
             elif cell in state.objects:
                 item = state.objects[cell]
-                if isinstance(item, Soup) and ch == "P":
+                if isinstance(item, Soup) and ch == Tile.POT:
                     mark = "!" if item.is_ready else "~" if item.is_cooking else " "
                     cells.append(f"P{len(item.ingredients)}{mark}")
                 else:

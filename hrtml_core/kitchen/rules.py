@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.kitchen.actions import ACTIONS, DIRECTION_OF, DIRECTIONS, UP, step_cell
-from hrtml_core.kitchen.layout import INGREDIENTS, Cell, Layout
+from hrtml_core.kitchen.layout import INGREDIENTS, Cell, Layout, Tile
 from hrtml_core.kitchen.scoring import Scorer
 from hrtml_core.kitchen.state import (
     Chef,
@@ -26,7 +26,8 @@ from hrtml_core.kitchen.state import (
 _PICKED, _PLACED, _ADDED = EventKind.PICKED, EventKind.PLACED, EventKind.ADDED_TO_POT
 _STARTED, _READY, _PLATED = EventKind.STARTED_COOKING, EventKind.SOUP_READY, EventKind.PLATED
 _DELIVERED, _BLOCKED = EventKind.DELIVERED, EventKind.BLOCKED
-_DISPENSED = {"O": "onion", "T": "tomato", "D": "dish"}
+_COUNTER, _POT, _SERVING = Tile.COUNTER, Tile.POT, Tile.SERVING
+_DISPENSED = {t: t.dispenses for t in Tile if t.is_dispenser}
 _VALID_ACTIONS = frozenset(ACTIONS)
 
 
@@ -43,18 +44,20 @@ class Kitchen:
         self.capacity = layout.rules.pot_capacity
         self._cook_time = layout.rules.soup_cook_time
         self._pid = {p.cell: p.id for p in layout.positions}
-        # (cell, facing) -> (faced cell, its tile char), for every free cell.
-        self._front: dict[tuple[Cell, tuple[int, int]], tuple[Cell, str]] = {}
+        # (cell, facing) -> (faced cell, its Tile or None when not interactable),
+        # for every free cell.
+        self._front: dict[tuple[Cell, tuple[int, int]], tuple[Cell, Tile | None]] = {}
         # (cell, action) -> cell after the move, ignoring the other chef.
         self._dest: dict[tuple[Cell, str], Cell] = {}
         for cell in layout.free_cells:
             for d in DIRECTIONS:
                 faced = step_cell(cell, d)
-                self._front[(cell, d)] = (faced, layout.tile(faced))
+                at = layout.position_at.get(faced)
+                self._front[(cell, d)] = (faced, at.tile if at is not None else None)
             for action, d in DIRECTION_OF.items():
                 nxt = step_cell(cell, d)
                 self._dest[(cell, action)] = nxt if layout.is_free(nxt) else cell
-        self._pots = tuple(p.cell for p in layout.positions if p.tile == "P")
+        self._pots = tuple(p.cell for p in layout.pots)
 
     def reset(self) -> KitchenState:
         """The start state: both chefs on their starts facing up, hands and pots empty."""
@@ -123,7 +126,7 @@ class Kitchen:
     def _interact(self, idx, chef, held, objects, events, tick, served):
         """One chef's interact with the tile it faces; mutates `objects` (a fresh copy)."""
         cell, tile = self._front[(chef.cell, chef.facing)]
-        if tile == "X":
+        if tile is _COUNTER:
             here = objects.get(cell)
             if held is not None and here is None:
                 objects[cell] = held
@@ -142,7 +145,7 @@ class Kitchen:
                 events.append(Event(tick, _PICKED, idx, self._pid[cell], item))
                 return item, 0, served
             return held, 0, served
-        if tile == "P":
+        if tile is _POT:
             soup = objects.get(cell)
             if held is None:
                 if soup is not None and soup.cooking_tick < 0 and soup.ingredients:
@@ -170,7 +173,7 @@ class Kitchen:
                                         soup.ingredients + (held,)))
                     return None, 0, served
             return held, 0, served
-        if tile == "S" and type(held) is Soup:
+        if tile is _SERVING and type(held) is Soup:
             points = self.scorer.points(held.ingredients, served)
             events.append(Event(tick, _DELIVERED, idx, self._pid[cell], "soup",
                                 held.ingredients, points))
