@@ -72,7 +72,7 @@ def _handoff(items: dict[int, Subtask], rev: InsertHandoff, layout: Layout, need
         raise GraphError([(f"a hand-off goes after a GETTING subtask; {rev.after} is "
                            f"{get.task_type.value}")])
     if not 0 <= rev.counter < len(layout.positions) or \
-            layout.positions[rev.counter].tile.value != "X":
+            not layout.positions[rev.counter].is_counter:
         raise GraphError([f"position {rev.counter} is not a counter"])
     kids = [s for s in items.values() if rev.after in s.parents
             and s.task_type == TaskType.PUTTING and s.item == get.item]

@@ -8,17 +8,18 @@ serve it. Every subtask lists all the positions where it can be done.
 from __future__ import annotations
 
 from hrtml_core.graph.subtask import Subtask, TaskType
-from hrtml_core.kitchen.layout import Layout, Order
+from hrtml_core.kitchen.layout import Layout, Order, Position
 
 
-def _ids(layout: Layout, tile: str) -> list[int]:
-    return [p.id for p in layout.positions if p.tile.value == tile]
+def _ids(positions: tuple[Position, ...]) -> list[int]:
+    return [p.id for p in positions]
 
 
 def standard_subtasks(layout: Layout, order: Order, start_id: int = 0) -> list[Subtask]:
     """A valid graph's subtasks for `order` in `layout`, ids from `start_id`."""
-    dispensers = {"onion": _ids(layout, "O"), "tomato": _ids(layout, "T")}
-    pots, dishes, serving = _ids(layout, "P"), _ids(layout, "D"), _ids(layout, "S")
+    dispensers = {item: _ids(layout.dispensers(item)) for item in ("onion", "tomato")}
+    pots, dishes = _ids(layout.pots), _ids(layout.dish_dispensers)
+    serving = _ids(layout.serving)
     out: list[Subtask] = []
     nid = start_id
     puts: list[int] = []

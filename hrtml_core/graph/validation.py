@@ -14,21 +14,20 @@ import networkx as nx
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.graph.subtask import Subtask, TaskType
-from hrtml_core.kitchen.layout import Layout, Order
+from hrtml_core.kitchen.layout import Layout, Order, Tile
 
-_ALLOWED_TILES: dict[tuple[TaskType, str | None], frozenset[str]] = {
-    (TaskType.GETTING, "onion"): frozenset("OX"),
-    (TaskType.GETTING, "tomato"): frozenset("TX"),
-    (TaskType.GETTING, "dish"): frozenset("DX"),
-    (TaskType.GETTING, "soup"): frozenset("PX"),
-    (TaskType.PUTTING, "onion"): frozenset("PX"),
-    (TaskType.PUTTING, "tomato"): frozenset("PX"),
-    (TaskType.PUTTING, "dish"): frozenset("X"),
-    (TaskType.PUTTING, "soup"): frozenset("SX"),
-    (TaskType.OPERATING, None): frozenset("P"),
+_X, _P = Tile.COUNTER, Tile.POT
+_ALLOWED_TILES: dict[tuple[TaskType, str | None], frozenset[Tile]] = {
+    (TaskType.GETTING, "onion"): frozenset({Tile.ONION, _X}),
+    (TaskType.GETTING, "tomato"): frozenset({Tile.TOMATO, _X}),
+    (TaskType.GETTING, "dish"): frozenset({Tile.DISH, _X}),
+    (TaskType.GETTING, "soup"): frozenset({_P, _X}),
+    (TaskType.PUTTING, "onion"): frozenset({_P, _X}),
+    (TaskType.PUTTING, "tomato"): frozenset({_P, _X}),
+    (TaskType.PUTTING, "dish"): frozenset({_X}),
+    (TaskType.PUTTING, "soup"): frozenset({Tile.SERVING, _X}),
+    (TaskType.OPERATING, None): frozenset({_P}),
 }
-_TILE_WORDS = {"O": "onion dispenser", "T": "tomato dispenser", "D": "dish dispenser",
-               "X": "counter", "P": "pot", "S": "serving window"}
 
 
 class GraphError(HrtmlError):
@@ -39,8 +38,8 @@ class GraphError(HrtmlError):
         super().__init__("; ".join(reasons))
 
 
-def allowed_tiles(task_type: TaskType, item: str | None) -> frozenset[str]:
-    """Tile characters a subtask of this type and item may target."""
+def allowed_tiles(task_type: TaskType, item: str | None) -> frozenset[Tile]:
+    """Tiles a subtask of this type and item may target (Tiles equal their letters)."""
     return _ALLOWED_TILES.get((task_type, item), frozenset())
 
 
@@ -77,8 +76,8 @@ def validate(subtasks: list[Subtask], layout: Layout, order: Order | None) -> li
             if not 0 <= t < n_pos:
                 reasons.append(f"subtask {s.id} targets unknown position {t} "
                                f"(ids run from 0 to {n_pos - 1})")
-            elif layout.positions[t].tile.value not in allowed:
-                kinds = " or ".join(sorted(_TILE_WORDS[c] for c in allowed))
+            elif layout.positions[t].tile not in allowed:
+                kinds = " or ".join(sorted(tile.kind for tile in allowed))
                 reasons.append(f"subtask {s.id} ({s.name}) targets position {t}, a "
                                f"{layout.positions[t].kind}; expected a {kinds}")
     if reasons:
@@ -107,8 +106,8 @@ def build_digraph(subtasks: Iterable[Subtask]) -> nx.DiGraph:
     return g
 
 
-def _targets_tile(s: Subtask, layout: Layout, tile: str) -> bool:
-    return any(layout.positions[t].tile.value == tile for t in s.targets)
+def _targets_tile(s: Subtask, layout: Layout, tile: Tile) -> bool:
+    return any(layout.positions[t].tile == tile for t in s.targets)
 
 
 def _coverage_problem(subtasks: list[Subtask], g: nx.DiGraph, layout: Layout,
@@ -117,13 +116,13 @@ def _coverage_problem(subtasks: list[Subtask], g: nx.DiGraph, layout: Layout,
     by_id = {s.id: s for s in subtasks}
     need = Counter(order.ingredients)
     serves = [s for s in subtasks if s.task_type == TaskType.PUTTING and s.item == "soup"
-              and _targets_tile(s, layout, "S")]
+              and _targets_tile(s, layout, Tile.SERVING)]
     if not serves:
         return "no subtask serves the soup (PUTTING soup on a serving window)"
     for serve in serves:
         above = nx.ancestors(g, serve.id)
         plates = [by_id[i] for i in above if by_id[i].task_type == TaskType.GETTING
-                  and by_id[i].item == "soup" and _targets_tile(by_id[i], layout, "P")]
+                  and by_id[i].item == "soup" and _targets_tile(by_id[i], layout, Tile.POT)]
         for plate in plates:
             before_plate = nx.ancestors(g, plate.id)
             has_dish = any(by_id[i].task_type == TaskType.GETTING and by_id[i].item == "dish"
@@ -133,7 +132,7 @@ def _coverage_problem(subtasks: list[Subtask], g: nx.DiGraph, layout: Layout,
                 puts = Counter(by_id[i].item for i in nx.ancestors(g, cook.id)
                                if by_id[i].task_type == TaskType.PUTTING
                                and by_id[i].item in need
-                               and _targets_tile(by_id[i], layout, "P"))
+                               and _targets_tile(by_id[i], layout, Tile.POT))
                 if has_dish and all(puts[k] >= n for k, n in need.items()):
                     return None
     return (f"the graph does not cover the recipe ({order.describe()}) through to serving: "

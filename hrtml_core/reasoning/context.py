@@ -13,18 +13,17 @@ def kitchen_view(situation: Situation) -> KitchenView:
     lines = []
     for p in layout.positions:
         item = state.objects.get(p.cell)
-        if p.tile.value == "X" and item is None:
+        if p.is_counter and item is None:
             continue  # empty counters are listed once, below
         what = ""
         if isinstance(item, Soup):
             what = f", a soup of {describe_soup(item)}"
         elif item is not None:
             what = f", holding {describe_item(item)}"
-        elif p.tile.value == "P":
+        elif p.is_pot:
             what = ", empty"
         lines.append(f"{p.id}: {p.kind} at {p.cell}{what}")
-    empty = [str(p.id) for p in layout.positions
-             if p.tile.value == "X" and p.cell not in state.objects]
+    empty = [str(p.id) for p in layout.counters if p.cell not in state.objects]
     if empty:
         lines.append("empty counters: " + ", ".join(empty))
     chefs = []
