@@ -85,7 +85,7 @@ TILE_NAMES: dict[str, str] = {
 
 
 class Position(BaseModel):
-    """One interactable tile and its stable id."""
+    """One interactable tile and its stable id; its predicates are its Tile's."""
 
     model_config = ConfigDict(frozen=True)
 
@@ -105,16 +105,16 @@ class Position(BaseModel):
 
     @property
     def is_counter(self) -> bool:
-        return self.tile == Tile.COUNTER
+        return self.tile.is_counter
 
     @property
     def is_pot(self) -> bool:
-        return self.tile == Tile.POT
+        return self.tile.is_pot
 
     @property
     def is_serving(self) -> bool:
         """Whether this is a serving window."""
-        return self.tile == Tile.SERVING
+        return self.tile.is_serving
 
     @property
     def is_dispenser(self) -> bool:
