@@ -11,9 +11,10 @@ from collections.abc import Callable
 
 from pydantic import BaseModel
 
-from hrtml_core.graph.graph import GraphError, SubtaskGraph
+from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import OPEN_STATUSES
+from hrtml_core.graph.validation import GraphError
 from hrtml_core.reasoning.requests import (
     AssignmentAnswer,
     Classification,
