@@ -34,9 +34,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hrtml_core import evaluation as ev
+from hrtml_core.evaluation import run as ev_run
+from hrtml_core.report import fmt
 
 
-class _Direct(ev._EvalStore):
+class _Direct(ev.EvalSink):
     """The A/B variant: no buffer, every tick straight into Store(commit_every=50)."""
 
     def record_tick(self, trial_id: int, record: Any) -> None:
@@ -62,9 +64,9 @@ def _one(args: argparse.Namespace, workers: int, context: str, direct: bool,
          folder: Path) -> dict[str, Any]:
     folder.mkdir(exist_ok=True)
     db = folder / f"eval-{workers}-{context}-{'direct' if direct else 'buffered'}.db"
-    saved = ev._EvalStore
+    saved = ev_run.EvalSink
     if direct:
-        ev._EvalStore = _Direct  # type: ignore[misc]  # fork: the workers inherit it
+        ev_run.EvalSink = _Direct  # type: ignore[misc]  # fork: the workers inherit it
     load = os.getloadavg()[0]
     try:
         cpu = _cpu_seconds()
@@ -74,7 +76,7 @@ def _one(args: argparse.Namespace, workers: int, context: str, direct: bool,
         total = time.perf_counter() - started
         cpu = _cpu_seconds() - cpu
     finally:
-        ev._EvalStore = saved  # type: ignore[misc]
+        ev_run.EvalSink = saved  # type: ignore[misc]
     assert not run.failed, run.failed[:3]
     return {"workers": workers, "context": context,
             "store": "direct" if direct else "buffered", "trials": run.ran,
@@ -142,10 +144,10 @@ def main() -> None:
     for r in rows:
         share = ", ".join(f"{k} {v:.0%}" for k, v in r["mode_share"].items()) \
             if list(r["mode_share"]) != [r["mode"]] else ""
-        print(f"{r['layout']:<8} {r['mode']:<12} {r['trials']:>3} {ev.fmt(r['score_mean']):>7} "
-              f"{ev.fmt(r['score_sd']):>6} {ev.fmt(r['soups_mean'], 2):>6} "
-              f"{ev.fmt(r['robot_messages_mean']):>6} {ev.fmt(r['reading_ticks_mean']):>8} "
-              f"{ev.fmt(r['fallbacks_mean'], 2):>9}  {share}")
+        print(f"{r['layout']:<8} {r['mode']:<12} {r['trials']:>3} {fmt(r['score_mean']):>7} "
+              f"{fmt(r['score_sd']):>6} {fmt(r['soups_mean'], 2):>6} "
+              f"{fmt(r['robot_messages_mean']):>6} {fmt(r['reading_ticks_mean']):>8} "
+              f"{fmt(r['fallbacks_mean'], 2):>9}  {share}")
     if args.json:
         for r in runs:
             r.pop("trial_ids"), r.pop("db")

@@ -158,7 +158,7 @@ def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from hrtml_core.evaluation import fmt
+    from hrtml_core.report import fmt
 
     console = Console()
     several = len({r["human"] for r in rows}) > 1

@@ -1,6 +1,6 @@
 """`hrtml report`: plots and a CSV from any store, simulated or from people.
 
-Everything is recomputed from the store (`evaluation.trial_metrics`), so a
+Everything is recomputed from the store (`evaluation.metrics.trial_metrics`), so a
 report of an evaluation and a report of a study are made the same way. The
 score figure is the paper's: one panel per layout, one box per feedback mode
 in the fixed order inactive, passive, active, superactive, adaptive, with
@@ -11,22 +11,22 @@ for adaptive. matplotlib is an optional extra, imported only here.
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from hrtml_core.errors import HrtmlError
-from hrtml_core.evaluation import (
+from hrtml_core.evaluation.metrics import (
     CSV_COLUMNS,
     TrialMetrics,
-    fmt,
     layout_rank,
     mode_rank,
-    open_store_checked,
     summarize,
     trial_metrics,
 )
+from hrtml_core.store.queries import check_store
 
 MODE_COLOURS: dict[str, str] = {
     "inactive": "#1f77b4",     # blue, IFA in the paper's figure
@@ -58,6 +58,13 @@ class Report:
 
 def colour(mode: str) -> str:
     return MODE_COLOURS.get(mode, OTHER_COLOUR)
+
+
+def fmt(value: float | None, digits: int = 1) -> str:
+    """A table cell: a rounded number, or a dash for no data (README.txt, `hrtml eval`)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "–"
+    return f"{value:.{digits}f}"
 
 
 def describe_source(metrics: Sequence[TrialMetrics]) -> str:
@@ -183,7 +190,7 @@ def write_csv(metrics: Sequence[TrialMetrics], path: Path) -> None:
 
 def write_report(db: str | Path, out: str | Path | None = None) -> Report:
     """Read the store's finished trials, write the plots, trials.csv and README.txt."""
-    path = open_store_checked(db)
+    path = check_store(db)
     metrics = trial_metrics(path)
     if not metrics:
         raise ReportError(f"{path} has no finished trials to report")

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+import hrtml_core
 from hrtml_core import evaluation as ev
 from hrtml_core.cli import make_app
 from hrtml_core.store import ModeSwitchRow, Store, TickRecord, TrialInfo
@@ -54,8 +55,8 @@ def test_small_eval_is_in_the_store(small_eval):
         for t in trials:
             assert t.ticks_done == t.ticks_planned == 40  # 10 s of 0.25 s ticks
             assert t.settings["extra"]["eval"]["params"]  # the sim participant's parameters
-            answers = {a.question_id for a in store.survey_answers(trial_id=t.id)}
-            assert ev.READING_TICKS in answers
+            assert isinstance(store.metrics(t.id)[ev.READING_TICKS], int)
+            assert store.survey_answers(trial_id=t.id) == []  # metrics are not answers
             assert len(store.ticks(t.id)) == 40
     means = {r["mode"]: r["score_mean"] for r in rows}
     metrics = ev.trial_metrics(db)
@@ -184,7 +185,7 @@ def test_crashed_trials_are_run_again(tmp_path):
 
 
 def test_a_layout_file_is_stored_by_name_and_resumes(tmp_path):
-    text = (Path(ev.__file__).parent / "layouts" / "easy.toml").read_text()
+    text = (Path(hrtml_core.__file__).parent / "layouts" / "easy.toml").read_text()
     path = tmp_path / "mine.toml"
     path.write_text(text.replace('name = "easy"', 'name = "my-easy"', 1))
     db = tmp_path / "file.db"
@@ -198,3 +199,27 @@ def test_a_layout_file_is_stored_by_name_and_resumes(tmp_path):
     assert "0 run, 1 already in the store" in second.stderr
     with Store(db) as store:
         assert [t.layout for t in store.trials()] == ["my-easy"]
+
+
+def test_the_population_comes_from_the_human_model_registry():
+    from hrtml_core.framework.humans import population_sampler
+    from hrtml_core.plugins import registry
+
+    models = registry("human_model")
+    sampler = population_sampler(models.get("sim"))
+    assert sampler is not None and population_sampler(models.get("greedy")) is None
+    people = ev.participants(3, "sim", seed=4)
+    assert [(p.id, p.model, p.params) for p in people] == \
+        [(s.id, s.model, s.params) for s in sampler(3, 4)]
+    assert [p.id for p in ev.participants(2, "greedy", seed=4)] == ["P01", "P02"]
+
+
+def test_the_core_never_imports_a_plugin_module():
+    import ast
+
+    root = Path(hrtml_core.__file__).parent
+    for path in root.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            assert not any(n.split(".")[0] == "hrtml_plugins" for n in names), path

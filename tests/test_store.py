@@ -157,6 +157,25 @@ def test_survey_answers(store: Store) -> None:
         store.add_survey_answer("P01", "trust", 1, trial_id=999)
 
 
+def test_trial_metrics(store: Store) -> None:
+    trial_id = store.start_trial(info())
+    assert store.metrics(trial_id) == {}
+    store.record_metrics(trial_id, {"reading_ticks": 12, "initial_mode": "passive"})
+    store.record_metrics(trial_id, {"reading_ticks": 14.5, "note": None})  # set again: replaced
+    store.finish_trial(trial_id, 0, 0)
+    store.record_metrics(trial_id, {"computed_later": 3})  # a finished trial takes them too
+    assert store.metrics(trial_id) == {"computed_later": 3, "initial_mode": "passive",
+                                       "note": None, "reading_ticks": 14.5}
+    assert store.survey_answers() == []  # metrics are not survey answers
+    with pytest.raises(StoreError, match="trial 999"):
+        store.record_metrics(999, {"reading_ticks": 1})
+    with pytest.raises(StoreError, match="number or text"):
+        store.record_metrics(trial_id, {"reading_ticks": [1, 2]})
+    with pytest.raises(StoreError, match="metric name"):
+        store.record_metrics(trial_id, {"": 1})
+    assert store.metrics(trial_id)["reading_ticks"] == 14.5  # refused writes change nothing
+
+
 def test_trial_filters(store: Store) -> None:
     a = store.start_trial(info(mode="active"))
     b = store.start_trial(info(mode="passive", participant="P1"))
@@ -212,7 +231,7 @@ def test_wal_and_pragmas(tmp_path: Path) -> None:
         assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
         assert conn.execute("PRAGMA synchronous").fetchone()[0] == 1  # NORMAL
         assert conn.execute("PRAGMA foreign_keys").fetchone()[0] == 1
-        assert store.schema_version == SCHEMA_VERSION == 2
+        assert store.schema_version == SCHEMA_VERSION == 3
     conn = sqlite3.connect(tmp_path / "deep" / "er" / "s.db")
     assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"  # WAL sticks to the file
     assert conn.execute("PRAGMA application_id").fetchone()[0] == APPLICATION_ID
@@ -240,14 +259,64 @@ def test_v1_database_is_upgraded(tmp_path: Path) -> None:
     conn.close()
 
     with Store(path) as store:
-        assert store.schema_version == 2
+        assert store.schema_version == SCHEMA_VERSION
         (old,) = store.trials()
         assert (old.seed, old.status, old.score, old.writer) == (3, "finished", 20, None)
         store.add_survey_answer("P1", "fluency", 4, trial_id=old.id)
         assert store.survey_answers()[0].answer == 4
-    assert sqlite3.connect(path).execute("PRAGMA user_version").fetchone()[0] == 2
+    assert sqlite3.connect(path).execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
     with Store(path) as store:  # opening an up-to-date store changes nothing
-        assert store.schema_version == 2 and len(store.survey_answers()) == 1
+        assert store.schema_version == SCHEMA_VERSION and len(store.survey_answers()) == 1
+
+
+def _old_store(path: Path, version: int) -> sqlite3.Connection:
+    """A file as a release with `version` migrations wrote it (one finished trial, id 1)."""
+    conn = sqlite3.connect(path)
+    for script in MIGRATIONS[:version]:
+        conn.executescript(script)
+    conn.execute(f"PRAGMA user_version = {version}")
+    conn.execute(
+        "INSERT INTO trials (created_at, layout, mode, backend, planner, human, seed, "
+        "settings_json, settings_key, status, ticks_planned, ticks_done, score, soups) "
+        "VALUES ('2024-05-01T10:00:00+00:00', 'easy', 'adaptive', 'rules', 'greedy-dfs', "
+        "'sim', 3, ?, 'k', 'finished', 10, 10, 20, 1)", (info(seed=3).model_dump_json(),))
+    return conn
+
+
+def test_v2_database_is_upgraded_and_its_metric_answers_move(tmp_path: Path) -> None:
+    path = tmp_path / "v2.db"
+    conn = _old_store(path, 2)
+    rows = [  # how evaluation kept per-trial metrics before version 3
+        (1, "sim0-000", "metric:reading_ticks", 7),
+        (1, "sim0-000", "metric:initial_mode", "passive"),
+        (1, "sim0-000", "metric:reading_ticks", 9),  # written twice: the last one counted
+        (1, "sim0-000", "fluency", 4),  # a real answer stays
+        (None, "sim0-000", "metric:overall", 1),  # not about a trial: stays an answer
+    ]
+    conn.executemany("INSERT INTO survey_answers (trial_id, participant, question_id, answer, "
+                     "created_at) VALUES (?, ?, ?, ?, '2024-05-01T10:01:00+00:00')", rows)
+    conn.commit()
+    conn.close()
+
+    with Store(path) as store:
+        assert store.schema_version == SCHEMA_VERSION == 3
+        assert store.metrics(1) == {"initial_mode": "passive", "reading_ticks": 9}
+        assert [(a.trial_id, a.question_id, a.answer) for a in store.survey_answers()] == \
+            [(1, "fluency", 4), (None, "metric:overall", 1)]
+    assert sqlite3.connect(path).execute("PRAGMA user_version").fetchone()[0] == 3
+
+
+def test_reading_figures_of_a_v2_file_upgrades_it(tmp_path: Path) -> None:
+    from hrtml_core.store import trial_figures
+
+    path = tmp_path / "v2.db"
+    conn = _old_store(path, 2)
+    conn.execute("INSERT INTO survey_answers (trial_id, participant, question_id, answer, "
+                 "created_at) VALUES (1, 'P1', 'metric:reading_ticks', 5, '2024')")
+    conn.commit()
+    conn.close()
+    (figures,) = trial_figures(path)
+    assert figures.metrics == {"reading_ticks": 5} and figures.simulated  # human 'sim'
 
 
 def test_newer_database_is_refused(tmp_path: Path) -> None:

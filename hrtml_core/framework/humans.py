@@ -4,14 +4,14 @@ A `Session` asks its human source for one action per tick and for the chat
 messages typed since the last tick, and tells it what the robot says. The
 same protocol serves a person at a browser (fed by a web server, not built
 yet), scripted tests (`ScriptedHuman`) and simulated partners (plugins
-registered through `register_human_models`).
+registered through `register_human_models`, built by a `HumanFactory`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.kitchen.state import KitchenState
@@ -60,6 +60,47 @@ class HumanSource(Protocol):
 
     def hear(self, message: RobotMessage) -> None:
         """The robot said something."""
+
+
+class HumanFactory(Protocol):
+    """What `register_human_models` registers: builds one simulated partner for one trial.
+
+    `chef` is the human's chef index (`1 - layout.robot`), `seed` makes the model
+    reproducible, `params` are the model's own settings (None: its defaults).
+    """
+
+    def __call__(self, layout: Layout, chef: int, seed: int,
+                 params: dict[str, Any] | None = None) -> HumanSource: ...
+
+
+class PopulationMember(Protocol):
+    """One sampled participant: its id, the registered model that plays it, its params."""
+
+    @property
+    def id(self) -> str: ...
+
+    @property
+    def model(self) -> str: ...
+
+    @property
+    def params(self) -> Mapping[str, Any] | None: ...
+
+
+class PopulationSampler(Protocol):
+    """`sample_population(n, seed)`: n participants, the same ones for the same seed."""
+
+    def __call__(self, n: int, seed: int) -> Sequence[PopulationMember]: ...
+
+
+def population_sampler(factory: HumanFactory) -> PopulationSampler | None:
+    """The factory's `sample_population`, if the model can sample a population (else None).
+
+    A human model offers one as an attribute of its factory (the built-in
+    `sim` does: `SimHuman.sample_population`); evaluation then gives each
+    participant its own parameters instead of n copies of the model.
+    """
+    sampler = getattr(factory, "sample_population", None)
+    return sampler if callable(sampler) else None
 
 
 @dataclass

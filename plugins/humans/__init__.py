@@ -1,12 +1,14 @@
 """Built-in simulated human partners: greedy, follower, sim; and a population sampler.
 
 Every model is registered as ``factory(layout, chef, seed, params=None) -> HumanSource``
-(`HumanFactory`); see docs/humans.md. These are simulations, not people.
+(`hrtml_core.framework.humans.HumanFactory`); `sim` also samples a population
+(`SimHuman.sample_population`, which evaluation finds on the factory). See
+docs/humans.md. These are simulations, not people.
 """
 
 from __future__ import annotations
 
-from hrtml_plugins.humans.base import HumanFactory, SimulatedHuman
+from hrtml_plugins.humans.base import SimulatedHuman
 from hrtml_plugins.humans.models import FollowerHuman, GreedyHuman, SimHuman, SimParams
 from hrtml_plugins.humans.population import (
     Participant,
@@ -15,6 +17,7 @@ from hrtml_plugins.humans.population import (
     sample_population,
 )
 
+from hrtml_core.framework.humans import HumanFactory
 from hrtml_core.hookspecs import Register, hookimpl
 
 __all__ = [

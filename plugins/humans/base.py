@@ -1,4 +1,4 @@
-"""What every simulated human shares: the factory protocol, the legs, and how it picks work.
+"""What every simulated human shares: the legs, and how it picks work.
 
 A simulated human sees what a player sees (the kitchen, the plan on screen,
 the instruction when the feedback mode shows one) and nothing more. Its legs
@@ -14,12 +14,12 @@ mode showed it); all other choices come from the graph and the state.
 from __future__ import annotations
 
 import random
-from typing import Any, Protocol
+from typing import Any
 
 from hrtml_plugins.planners.astar import AStarPlanner
 
 from hrtml_core.framework.agent import RobotAgent
-from hrtml_core.framework.humans import HumanSource, HumanView, RobotMessage
+from hrtml_core.framework.humans import HumanView, RobotMessage
 from hrtml_core.framework.instructions import cost_from
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask, TaskType
@@ -27,17 +27,6 @@ from hrtml_core.kitchen.layout import Layout
 from hrtml_core.reasoning.checks import feasible
 
 NEVER_MIND = "never mind"
-
-
-class HumanFactory(Protocol):
-    """What `register_human_models` registers: builds one simulated partner for one trial.
-
-    `chef` is the human's chef index (`1 - layout.robot`), `seed` makes the model
-    reproducible, `params` are the model's own settings (None: its defaults).
-    """
-
-    def __call__(self, layout: Layout, chef: int, seed: int,
-                 params: dict[str, Any] | None = None) -> HumanSource: ...
 
 
 def no_params(name: str, params: dict[str, Any] | None) -> None:

@@ -26,6 +26,7 @@ from hrtml_plugins.humans.phrasings import (
     Persona,
     Phrasing,
 )
+from hrtml_plugins.humans.population import sample_population
 from pydantic import BaseModel, ConfigDict, Field
 
 from hrtml_core.framework.humans import HumanView, RobotMessage
@@ -115,10 +116,12 @@ class SimHuman(SimulatedHuman):
 
     Deterministic given the seed: separate random streams for choosing,
     moving and talking (all from `random.Random(seed)`) keep one habit from
-    shifting the others' draws.
+    shifting the others' draws. `SimHuman.sample_population(n, seed)` draws a
+    population of sim participants (`hrtml eval --humans sim` uses it).
     """
 
     name = "sim"
+    sample_population = staticmethod(sample_population)
 
     def __init__(self, layout: Layout, chef: int, seed: int = 0,
                  params: dict[str, Any] | None = None) -> None:

@@ -2,286 +2,54 @@
 
 One file in WAL mode holds trials, their ticks and everything that happened
 in each tick (kitchen events, messages, assignments, graph revisions, backend
-calls, feedback-mode switches) and survey answers. `Store.record_tick` writes
-one tick and all of its records in one transaction, so with the default
-`commit_every=1` a crash of the process loses at most the tick being written.
+calls, feedback-mode switches), per-trial metrics and survey answers.
+`Store.record_tick` writes one tick and all of its records in one
+transaction, so with the default `commit_every=1` a crash of the process
+loses at most the tick being written.
 
 Threads: a `Store` owns one `sqlite3` connection and must be used from the
 thread that created it (sqlite3 enforces this). Other threads or processes
 that want to read while a trial runs open their own `Store` (WAL lets readers
 and one writer work side by side).
 
-The schema is built by `MIGRATIONS`, applied in order and tracked with
-`PRAGMA user_version`: opening an older file upgrades it, a newer one is
-refused. Never edit a released migration; append a new one.
+The schema is built by `schema.MIGRATIONS` when a file is opened.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import socket
 import sqlite3
 import uuid
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from datetime import UTC, datetime
-from enum import Enum
-from hashlib import sha256
 from pathlib import Path
 from types import TracebackType
-from typing import Any, ClassVar, Literal, Self
+from typing import Any, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
-
-from hrtml_core.errors import HrtmlError
-from hrtml_core.framework.records import (
-    AssignmentRow,
-    CallRow,
-    EventRow,
-    MessageRow,
-    ModeSwitchRow,
-    Outcome,
-    RecordModel,
-    RevisionRow,
-    Role,
-    Sender,
-    TickRecord,
-    TrialInfo,
-    dumps,
-    settings_key,
+from hrtml_core.framework.records import TickRecord, TrialInfo, dumps
+from hrtml_core.store.rows import (
+    At,
+    MetricValue,
+    StoredAssignment,
+    StoredCall,
+    StoredEvent,
+    StoredMessage,
+    StoredModeSwitch,
+    StoredRevision,
+    SurveyAnswer,
+    TickRow,
+    TrialRow,
 )
-
-APPLICATION_ID = 0x48525431
-"""`PRAGMA application_id` of an hrtml store ("HRT1"), so a foreign SQLite file is recognised."""
-
-MIGRATIONS: tuple[str, ...] = (
-    # -- version 1: trials and what happens in their ticks ---------------------
-    f"""
-    PRAGMA application_id = {APPLICATION_ID};
-    CREATE TABLE trials (
-        id            INTEGER PRIMARY KEY,
-        created_at    TEXT    NOT NULL,
-        layout        TEXT    NOT NULL,
-        mode          TEXT    NOT NULL,
-        backend       TEXT    NOT NULL,
-        planner       TEXT    NOT NULL,
-        human         TEXT    NOT NULL,
-        seed          INTEGER NOT NULL,
-        participant   TEXT,
-        settings_json TEXT    NOT NULL,
-        settings_key  TEXT    NOT NULL,
-        status        TEXT    NOT NULL DEFAULT 'running'
-                      CHECK (status IN ('running', 'finished', 'crashed', 'aborted')),
-        ticks_planned INTEGER NOT NULL,
-        ticks_done    INTEGER NOT NULL DEFAULT 0,
-        score         INTEGER NOT NULL DEFAULT 0,
-        soups         INTEGER,
-        ended_at      TEXT,
-        writer        TEXT
-    );
-    CREATE INDEX trials_settings_key ON trials (settings_key);
-    CREATE INDEX trials_status ON trials (status);
-
-    CREATE TABLE ticks (
-        trial_id     INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
-        tick         INTEGER NOT NULL,
-        robot_action TEXT    NOT NULL,
-        human_action TEXT    NOT NULL,
-        reward       INTEGER NOT NULL,
-        score        INTEGER NOT NULL,
-        PRIMARY KEY (trial_id, tick)
-    ) WITHOUT ROWID;
-
-    CREATE TABLE events (
-        id               INTEGER PRIMARY KEY,
-        trial_id         INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
-        tick             INTEGER NOT NULL,
-        kind             TEXT    NOT NULL,
-        chef             INTEGER,
-        position         INTEGER,
-        item             TEXT,
-        ingredients_json TEXT    NOT NULL DEFAULT '[]',
-        points           INTEGER NOT NULL DEFAULT 0
-    );
-    CREATE INDEX events_trial ON events (trial_id, tick);
-
-    CREATE TABLE messages (
-        id       INTEGER PRIMARY KEY,
-        trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
-        tick     INTEGER NOT NULL,
-        sender   TEXT    NOT NULL,
-        kind     TEXT    NOT NULL,
-        text     TEXT    NOT NULL
-    );
-    CREATE INDEX messages_trial ON messages (trial_id, tick);
-
-    CREATE TABLE assignments (
-        id           INTEGER PRIMARY KEY,
-        trial_id     INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
-        tick         INTEGER NOT NULL,
-        chef         TEXT    NOT NULL,
-        subtask_id   INTEGER,
-        subtask_name TEXT,
-        instruction  TEXT
-    );
-    CREATE INDEX assignments_trial ON assignments (trial_id, tick);
-
-    CREATE TABLE graph_revisions (
-        id           INTEGER PRIMARY KEY,
-        trial_id     INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
-        tick         INTEGER NOT NULL,
-        reason       TEXT    NOT NULL,
-        query_type   TEXT,
-        graph_json   TEXT    NOT NULL,
-        changes_json TEXT    NOT NULL DEFAULT '[]'
-    );
-    CREATE INDEX graph_revisions_trial ON graph_revisions (trial_id, tick);
-
-    CREATE TABLE backend_calls (
-        id            INTEGER PRIMARY KEY,
-        trial_id      INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
-        tick          INTEGER NOT NULL,
-        kind          TEXT    NOT NULL,
-        backend       TEXT    NOT NULL,
-        latency_ms    REAL    NOT NULL,
-        tokens_in     INTEGER,
-        tokens_out    INTEGER,
-        outcome       TEXT    NOT NULL,
-        fallback      INTEGER NOT NULL DEFAULT 0 CHECK (fallback IN (0, 1)),
-        attempts      INTEGER NOT NULL DEFAULT 1,
-        error         TEXT,
-        request_json  TEXT    NOT NULL DEFAULT 'null',
-        response_json TEXT    NOT NULL DEFAULT 'null'
-    );
-    CREATE INDEX backend_calls_trial ON backend_calls (trial_id, tick);
-
-    CREATE TABLE mode_switches (
-        id          INTEGER PRIMARY KEY,
-        trial_id    INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
-        tick        INTEGER NOT NULL,
-        from_mode   TEXT    NOT NULL,
-        to_mode     TEXT    NOT NULL,
-        reason_json TEXT    NOT NULL DEFAULT 'null'
-    );
-    CREATE INDEX mode_switches_trial ON mode_switches (trial_id, tick);
-    """,
-    # -- version 2: survey answers (a trial's, or a participant's overall) ------
-    """
-    CREATE TABLE survey_answers (
-        id          INTEGER PRIMARY KEY,
-        trial_id    INTEGER REFERENCES trials (id) ON DELETE CASCADE,
-        participant TEXT NOT NULL,
-        question_id TEXT NOT NULL,
-        answer,
-        created_at  TEXT NOT NULL
-    );
-    CREATE INDEX survey_answers_trial ON survey_answers (trial_id);
-    CREATE INDEX survey_answers_participant ON survey_answers (participant);
-    """,
-)
-"""Schema scripts; the database's `user_version` is how many of them it has had."""
-
-SCHEMA_VERSION = len(MIGRATIONS)
-
-TrialStatus = Literal["running", "finished", "crashed", "aborted"]
+from hrtml_core.store.schema import StoreError, migrate
 
 _PROCESS_TOKEN = uuid.uuid4().hex[:12]
 """Tells this process from an earlier one that had the same pid (containers reuse pids)."""
 
 
-class StoreError(HrtmlError):
-    """A store file that cannot be used, or a write the store refuses (names the file)."""
-
-
-# -- values passed in and out ------------------------------------------------
-
-
 def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="milliseconds")
-
-
-
-
-
-
-class TrialRow(RecordModel):
-    """A trial as stored; `settings` is the whole `TrialInfo` it was started with."""
-
-    _json = ("settings",)
-    id: int
-    created_at: datetime
-    layout: str
-    mode: str
-    backend: str
-    planner: str
-    human: str
-    seed: int
-    participant: str | None
-    settings: dict[str, Any]
-    settings_key: str
-    status: TrialStatus
-    ticks_planned: int
-    ticks_done: int
-    score: int
-    soups: int | None
-    ended_at: datetime | None
-    writer: str | None
-
-    @property
-    def info(self) -> TrialInfo:
-        return TrialInfo.model_validate(self.settings)
-
-
-
-class TickRow(RecordModel):
-    trial_id: int
-    tick: int
-    robot_action: str
-    human_action: str
-    reward: int
-    score: int
-
-
-class _At(RecordModel):
-    """Where a record read back belongs."""
-
-    id: int
-    trial_id: int
-    tick: int
-
-
-class StoredEvent(EventRow, _At):
-    pass
-
-
-class StoredMessage(MessageRow, _At):
-    pass
-
-
-class StoredAssignment(AssignmentRow, _At):
-    pass
-
-
-class StoredRevision(RevisionRow, _At):
-    pass
-
-
-class StoredCall(CallRow, _At):
-    pass
-
-
-class StoredModeSwitch(ModeSwitchRow, _At):
-    pass
-
-
-class SurveyAnswer(RecordModel):
-    id: int
-    trial_id: int | None
-    participant: str
-    question_id: str
-    answer: int | float | str | None
-    created_at: datetime
 
 
 # -- SQL -----------------------------------------------------------------------
@@ -308,17 +76,9 @@ _TRIAL_FILTERS = frozenset({"layout", "mode", "backend", "planner", "human", "se
                             "participant", "status", "settings_key"})
 
 
-def _statements(script: str) -> Iterator[str]:
-    """Split a migration script into statements (sqlite3 runs one per execute)."""
-    buffer = ""
-    for piece in script.split(";"):
-        buffer += piece + ";"
-        if sqlite3.complete_statement(buffer):
-            if buffer.strip(" \n\t;"):
-                yield buffer
-            buffer = ""
-    if buffer.strip(" \n\t;"):
-        yield buffer
+def _check_value(what: str, value: object) -> None:
+    if value is not None and not isinstance(value, int | float | str):
+        raise StoreError(f"{what} is a number or text, not {type(value).__name__}")
 
 
 def _writer_alive(writer: str | None) -> bool:
@@ -400,36 +160,7 @@ class Store:
     # -- opening and schema
 
     def _migrate(self) -> None:
-        conn = self._conn
-        version = self._version()
-        app = conn.execute("PRAGMA application_id").fetchone()[0]
-        if app not in (0, APPLICATION_ID):
-            raise StoreError(f"{self.path} is an SQLite database of another application "
-                             f"(application_id {app:#x}), not an hrtml store")
-        if version > SCHEMA_VERSION:
-            raise StoreError(f"{self.path} has store schema version {version}, newer than "
-                             f"this hrtml knows (up to {SCHEMA_VERSION}); upgrade hrtml to "
-                             "open it")
-        if version == 0 and conn.execute(
-                "SELECT count(*) FROM sqlite_master WHERE name NOT LIKE 'sqlite_%'"
-        ).fetchone()[0]:
-            raise StoreError(f"{self.path} is an SQLite database but not an hrtml store "
-                             "(it has tables but no store schema version)")
-        for number in range(version, SCHEMA_VERSION):
-            conn.execute("BEGIN IMMEDIATE")  # another process may be migrating: wait, recheck
-            try:
-                if self._version() <= number:
-                    for statement in _statements(MIGRATIONS[number]):
-                        conn.execute(statement)
-                    conn.execute(f"PRAGMA user_version = {number + 1}")
-                conn.execute("COMMIT")
-            except BaseException:
-                conn.execute("ROLLBACK")
-                raise
-        self.schema_version = self._version()
-
-    def _version(self) -> int:
-        return int(self._conn.execute("PRAGMA user_version").fetchone()[0])
+        self.schema_version = migrate(self._conn, self.path)
 
     def close(self) -> None:
         """Commit what is pending and close; closing twice is harmless."""
@@ -570,11 +301,9 @@ class Store:
         return dead
 
     def add_survey_answer(self, participant: str, question_id: str,
-                          answer: float | str | None,
-                          trial_id: int | None = None) -> int:
+                          answer: MetricValue, trial_id: int | None = None) -> int:
         """Store one answer (trial_id None: about the whole session, not one trial)."""
-        if answer is not None and not isinstance(answer, int | float | str):
-            raise StoreError(f"a survey answer is a number or text, not {type(answer).__name__}")
+        _check_value("a survey answer", answer)
         with self._transaction() as conn:
             try:
                 cursor = conn.execute(
@@ -586,6 +315,24 @@ class Store:
                                  f"{error} (is there a trial {trial_id}?)") from None
         return int(cursor.lastrowid)  # type: ignore[arg-type]
 
+    def record_metrics(self, trial_id: int, metrics: Mapping[str, MetricValue]) -> None:
+        """Set per-trial figures only the writer knows (say a human model's reading time).
+
+        Any trial, running or not; a name set again keeps the new value.
+        """
+        for name, value in metrics.items():
+            if not isinstance(name, str) or not name:
+                raise StoreError(f"a metric name is non-empty text, not {name!r}")
+            _check_value(f"metric {name!r}", value)
+        with self._transaction() as conn:
+            try:
+                conn.executemany(
+                    "INSERT OR REPLACE INTO trial_metrics (trial_id, name, value) "
+                    "VALUES (?, ?, ?)", [(trial_id, k, v) for k, v in metrics.items()])
+            except sqlite3.IntegrityError as error:
+                raise StoreError(f"cannot store the metrics of trial {trial_id}: {error} "
+                                 f"(no trial {trial_id} in {self.path}?)") from None
+
     def _not_running(self, trial_id: int, what: str) -> str:
         row = self._conn.execute("SELECT status FROM trials WHERE id = ?",
                                  (trial_id,)).fetchone()
@@ -594,6 +341,12 @@ class Store:
         return f"{what}: trial {trial_id} is {row[0]}, not running"
 
     # -- reading
+
+    def metrics(self, trial_id: int) -> dict[str, MetricValue]:
+        """The trial's metrics by name (`record_metrics`), in name order."""
+        return dict(self._conn.execute(
+            "SELECT name, value FROM trial_metrics WHERE trial_id = ? ORDER BY name",
+            (trial_id,)).fetchall())
 
     def _rows(self, sql: str, params: tuple[Any, ...] = ()) -> list[dict[str, Any]]:
         cursor = self._conn.execute(sql, params)
@@ -627,7 +380,7 @@ class Store:
         return [TickRow.model_validate(row) for row in self._rows(
             "SELECT * FROM ticks WHERE trial_id = ? ORDER BY tick", (trial_id,))]
 
-    def _records(self, model: type[_At], table: str, trial_id: int | None) -> list[Any]:
+    def _records(self, model: type[At], table: str, trial_id: int | None) -> list[Any]:
         if trial_id is None:
             rows = self._rows(f"SELECT * FROM {table} ORDER BY trial_id, tick, id")
         else:

@@ -1,0 +1,255 @@
+"""Running an evaluation's plan: trials in worker processes, into one store, resumable.
+
+`run_eval` plays the trials of a plan that the store does not already have
+(through their settings keys) in parallel worker processes, each writing
+into the same SQLite store through an `EvalSink`. The robot, its feedback
+modes and the session loop are the ones people play with; only the human
+is simulated (see docs/evaluation.md).
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hrtml_core.evaluation.metrics import INITIAL_MODE, READING_TICKS
+from hrtml_core.evaluation.plan import EvalError, TrialSpec
+from hrtml_core.framework.records import TickRecord, TrialInfo
+from hrtml_core.store.rows import MetricValue
+from hrtml_core.store.sqlite import Store
+
+STORE_COMMIT_EVERY = 50
+STORE_TIMEOUT = 120.0
+"""Seconds a worker waits for the write lock (WAL: one writer at a time, readers never wait)."""
+
+MP_CONTEXT = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+"""Workers start with fork where there is one (measured faster: no re-import), else spawn."""
+
+
+# -- running one trial (in a worker) -----------------------------------------------
+
+
+@dataclass
+class TrialResult:
+    """What a worker hands back: the trial's id and figures, or the error that stopped it."""
+
+    key: str
+    trial_id: int | None
+    score: int = 0
+    soups: int = 0
+    wall_seconds: float = 0.0
+    error: str | None = None
+
+
+class EvalSink:
+    """The worker's `TrialSink` for the Session: ticks buffered, extras added, metrics kept.
+
+    Ticks are held in memory and written `commit_every` at a time in one
+    burst, so a worker holds SQLite's single write lock for a millisecond,
+    not while it computes 50 ticks (with two workers writing to one file,
+    that is the difference between running side by side and taking turns).
+    A crash loses at most those ticks, as with `Store(commit_every=50)`.
+    The per-trial metrics (reading time, an adaptive mode's first sub-mode)
+    go into the store's `trial_metrics` just before the trial is marked
+    finished, so a finished trial always has them.
+    """
+
+    def __init__(self, store: Store, spec: TrialSpec, human: Any) -> None:
+        self.store = store
+        self.spec = spec
+        self.human = human
+        self.buffer: list[tuple[int, TickRecord]] = []
+        self.metrics: dict[str, MetricValue] = {}
+
+    def start_trial(self, info: TrialInfo) -> int:
+        info = info.model_copy(update={"extra": {**info.extra, "eval": self.spec.extra()}})
+        return int(self.store.start_trial(info))
+
+    def record_tick(self, trial_id: int, record: TickRecord) -> None:
+        self.buffer.append((trial_id, record))
+        if len(self.buffer) >= self.store.commit_every:
+            self.flush()
+
+    def flush(self) -> None:
+        for trial_id, record in self.buffer:
+            self.store.record_tick(trial_id, record)
+        self.buffer.clear()
+        self.store.flush()
+
+    def finish_trial(self, trial_id: int, score: int, soups: int, status: str = "finished"
+                     ) -> None:
+        self.flush()
+        self.metrics[READING_TICKS] = reading_ticks_of(self.human)
+        self.store.record_metrics(trial_id, self.metrics)
+        self.store.finish_trial(trial_id, score, soups, status=status)  # type: ignore[arg-type]
+
+
+READING_ATTRIBUTES = ("reading_ticks_spent", "lost_ticks")
+"""Where a human model reports the ticks it lost reading the robot (first one present)."""
+
+
+def reading_ticks_of(human: Any) -> int:
+    """Ticks the human lost reading the robot's messages: only the human model knows (else 0)."""
+    for name in READING_ATTRIBUTES:
+        value = getattr(human, name, None)
+        if isinstance(value, int | float):
+            return int(value)
+    return 0
+
+
+_worker_store: Store | None = None
+
+
+def _init_worker(db: str) -> None:
+    """Each worker opens its own connection to the store (WAL; waits for the write lock)."""
+    global _worker_store
+    _worker_store = Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT)
+
+
+def build_human(spec: TrialSpec, layout: Any) -> Any:
+    """The human source for a trial, from the `human_model` registry."""
+    from hrtml_core.plugins import registry
+
+    factory = registry("human_model").get(spec.human)
+    return factory(layout, 1 - layout.robot, spec.seed, spec.params)
+
+
+def run_trial(spec: TrialSpec, store: Store | None = None) -> TrialResult:
+    """Play one trial into the store; an error is returned, not raised (the run goes on)."""
+    from hrtml_core.framework.session import Session, SessionConfig
+    from hrtml_core.kitchen.layout_files import load_layout
+
+    store = store if store is not None else _worker_store
+    started = time.perf_counter()
+    try:
+        layout = load_layout(spec.source or spec.layout)
+        human = build_human(spec, layout)
+        config = SessionConfig(layout=spec.source or spec.layout, mode=spec.mode,
+                               backend=spec.backend, planner=spec.planner, human=spec.human,
+                               participant=spec.participant, seed=spec.seed,
+                               seconds=spec.seconds)
+        target = EvalSink(store, spec, human) if store is not None else None
+        session = Session(config, human, store=target, layout=layout)
+        initial = session.mode.current()
+        if target is not None and initial != spec.mode:
+            target.metrics[INITIAL_MODE] = initial  # an adaptive mode's first sub-mode
+        summary = session.run()
+    except Exception as error:  # noqa: BLE001 - one broken trial must not stop the evaluation
+        return TrialResult(key=spec.key, trial_id=None, error=f"{type(error).__name__}: {error}",
+                           wall_seconds=time.perf_counter() - started)
+    return TrialResult(key=spec.key, trial_id=summary.trial_id, score=summary.score,
+                       soups=summary.soups, wall_seconds=time.perf_counter() - started)
+
+
+# -- running the plan -----------------------------------------------------------
+
+
+@dataclass
+class EvalRun:
+    """What `run_eval` did: the plan, which trials it ran or skipped, and how long it took."""
+
+    db: str
+    plan: list[TrialSpec]
+    trial_ids: list[int] = field(default_factory=list)
+    ran: int = 0
+    skipped: int = 0
+    failed: list[tuple[TrialSpec, str]] = field(default_factory=list)
+    crashed_marked: list[int] = field(default_factory=list)
+    seconds: float = 0.0
+    workers: int = 1
+    context: str = MP_CONTEXT
+
+
+def default_workers() -> int:
+    """As many workers as CPUs this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _already_done(store: Store, spec: TrialSpec) -> int | None:
+    """The finished trial with this spec's settings (and the same participant parameters)."""
+    trial_id = store.find_finished(spec.key)
+    if trial_id is None:
+        return None
+    stored = store.trial(trial_id).settings.get("extra", {}).get("eval", {})
+    if "params" in stored and stored["params"] != _jsonable(spec.params):
+        return None  # the same participant id with other parameters: a different person
+    return trial_id
+
+
+def _jsonable(value: Any) -> Any:
+    return json.loads(json.dumps(value))
+
+
+def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, workers: int | None = None,
+             context: str | None = None,
+             progress: Callable[[int, int], None] | None = None) -> EvalRun:
+    """Play the trials of `plan` that `db` does not have yet; return what happened.
+
+    Trials a dead process left running are marked crashed first and run again.
+    `progress(done, total)` is called as trials finish (skipped ones count as done).
+    `workers=1` runs in this process (no pool), which is also what tests use
+    to debug a trial.
+    """
+    db = str(db)
+    workers = workers or default_workers()
+    if workers < 1:
+        raise EvalError(f"--workers must be at least 1, not {workers}")
+    run = EvalRun(db=db, plan=list(plan), workers=workers, context=context or MP_CONTEXT)
+    started = time.perf_counter()
+    by_key: dict[str, int] = {}
+    with Store(db, timeout=STORE_TIMEOUT) as store:
+        run.crashed_marked = store.mark_crashed_trials()
+        pending: list[TrialSpec] = []
+        seen: set[str] = set()
+        for spec in plan:
+            if spec.key in seen:
+                continue
+            seen.add(spec.key)
+            done = _already_done(store, spec)
+            if done is None:
+                pending.append(spec)
+            else:
+                by_key[spec.key] = done
+    run.skipped = len(by_key)
+    total = len(seen)
+    finished = run.skipped
+    if progress is not None:
+        progress(finished, total)
+
+    def collect(results: Iterable[TrialResult]) -> None:
+        nonlocal finished
+        specs = {s.key: s for s in pending}
+        for result in results:
+            finished += 1
+            if result.error is not None or result.trial_id is None:
+                run.failed.append((specs[result.key], result.error or "no trial id"))
+            else:
+                by_key[result.key] = result.trial_id
+                run.ran += 1
+            if progress is not None:
+                progress(finished, total)
+
+    if pending:
+        if workers == 1 or len(pending) == 1:
+            with Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT) as store:
+                collect(run_trial(spec, store) for spec in pending)
+        else:
+            ctx = multiprocessing.get_context(run.context)
+            with ctx.Pool(min(workers, len(pending)), initializer=_init_worker,
+                          initargs=(db,)) as pool:
+                collect(pool.imap_unordered(run_trial, pending, chunksize=1))
+                pool.close()
+                pool.join()
+    run.trial_ids = [by_key[s.key] for s in plan if s.key in by_key]
+    run.trial_ids = list(dict.fromkeys(run.trial_ids))
+    run.seconds = time.perf_counter() - started
+    return run
