@@ -223,3 +223,12 @@ def test_the_core_never_imports_a_plugin_module():
             names = ([a.name for a in node.names] if isinstance(node, ast.Import)
                      else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
             assert not any(n.split(".")[0] == "hrtml_plugins" for n in names), path
+
+
+def test_the_eval_sink_is_a_trial_sink(tmp_path):
+    from hrtml_core.framework.sink import TrialSink
+
+    (spec,) = ev.plan_trials(["easy"], ["passive"], ev.participants(1, "greedy", seed=0),
+                             seconds=5)
+    with Store(tmp_path / "s.db") as store:
+        assert isinstance(ev.EvalSink(store, spec, human=None), TrialSink)

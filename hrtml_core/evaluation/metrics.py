@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import statistics
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from hrtml_core.evaluation.plan import DEFAULT_LAYOUTS, MODE_ORDER
-from hrtml_core.store.queries import TrialFigures, trial_figures
+from hrtml_core.store.queries import TrialCounts, TrialFigures, trial_figures
 
 READING_TICKS = "reading_ticks"
 """`trial_metrics` name: ticks the simulated human lost reading the robot's messages."""
@@ -24,22 +24,9 @@ INITIAL_MODE = "initial_mode"
 
 
 @dataclass
-class TrialMetrics:
+class TrialMetrics(TrialCounts):
     """One trial's figures, all recomputed from the store (the rows of trials.csv)."""
 
-    id: int
-    layout: str
-    mode: str
-    human: str
-    participant: str | None
-    seed: int
-    status: str
-    score: int
-    soups: int
-    ticks: int
-    robot_messages: int
-    human_messages: int
-    fallbacks: int
     reading_ticks: float | None
     """None where nothing reported it (people, or a human model without reading time)."""
     simulated: bool = True
@@ -84,12 +71,9 @@ def from_figures(f: TrialFigures) -> TrialMetrics:
     share: dict[str, float] = {}
     for start, end, mode in segments:
         share[mode] = share.get(mode, 0.0) + (end - start) / f.ticks
+    counts = {c.name: getattr(f, c.name) for c in fields(TrialCounts)}
     return TrialMetrics(
-        id=f.id, layout=f.layout, mode=f.mode, human=f.human, participant=f.participant,
-        seed=f.seed, status=f.status, score=f.score, soups=f.soups, ticks=f.ticks,
-        robot_messages=f.robot_messages, human_messages=f.human_messages,
-        fallbacks=f.fallbacks,
-        reading_ticks=reading if isinstance(reading, int | float) else None,
+        **counts, reading_ticks=reading if isinstance(reading, int | float) else None,
         simulated=f.simulated, mode_share={m: round(v, 4) for m, v in share.items()},
         timeline=segments, switches=len(f.switches), tick_seconds=f.extra.get("tick_seconds"))
 

@@ -27,6 +27,7 @@ from hrtml_core.framework.records import (
 )
 from hrtml_core.store.queries import (
     SIMULATED_HUMANS,
+    TrialCounts,
     TrialFigures,
     check_store,
     connect_readonly,
@@ -54,7 +55,7 @@ __all__ = [
     "CallRow", "EventRow", "MessageRow", "MetricValue", "ModeSwitchRow", "Outcome",
     "RecordModel", "RevisionRow", "Role", "Sender", "Store", "StoreError", "StoredAssignment",
     "StoredCall", "StoredEvent", "StoredMessage", "StoredModeSwitch", "StoredRevision",
-    "SurveyAnswer", "TickRecord", "TickRow", "TrialFigures", "TrialInfo", "TrialRow",
-    "TrialStatus", "check_store", "connect_readonly", "dumps", "settings_key",
+    "SurveyAnswer", "TickRecord", "TickRow", "TrialCounts", "TrialFigures", "TrialInfo",
+    "TrialRow", "TrialStatus", "check_store", "connect_readonly", "dumps", "settings_key",
     "simulated_names", "trial_figures",
 ]

@@ -61,8 +61,8 @@ def check_store(db: str | Path) -> str:
 
 
 @dataclass
-class TrialFigures:
-    """One trial as the aggregate queries see it: its row, counts and recorded metrics."""
+class TrialCounts:
+    """A trial's settings, result and counts: the fields `TrialFigures` and `TrialMetrics` share."""
 
     id: int
     layout: str
@@ -78,6 +78,12 @@ class TrialFigures:
     robot_messages: int
     human_messages: int
     fallbacks: int
+
+
+@dataclass
+class TrialFigures(TrialCounts):
+    """One trial as the aggregate queries see it: its counts and recorded metrics."""
+
     simulated: bool
     """`hrtml eval` wrote it (`extra.eval`), or its human is a simulated model's name."""
     extra: dict[str, Any] = field(default_factory=dict)
