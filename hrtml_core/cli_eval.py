@@ -27,6 +27,7 @@ def _names(text: str | None, default: tuple[str, ...]) -> list[str]:
 
 
 def eval_command(
+    ctx: typer.Context,
     layouts: Annotated[str | None, typer.Option(
         "--layouts", help="Comma-separated layouts. (default: easy,medium,hard)")] = None,
     modes: Annotated[str | None, typer.Option(
@@ -63,6 +64,7 @@ def eval_command(
     trials. The results are simulations, not a study with people.
     """
     from hrtml_core import evaluation as ev
+    from hrtml_core.cli import _plugin_manager
     from hrtml_core.errors import HrtmlError
 
     if seconds is not None and seconds <= 0:
@@ -84,7 +86,8 @@ def eval_command(
         plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
                               backend=llm, planner=planner)
         with _progress(quiet) as progress:
-            run = ev.run_eval(plan, db, workers=workers, progress=progress)
+            run = ev.run_eval(plan, db, pm=_plugin_manager(ctx), workers=workers,
+                              progress=progress)
         metrics = ev.trial_metrics(db, run.trial_ids)
     except HrtmlError as error:
         raise _fail(error) from None
@@ -158,7 +161,7 @@ def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from hrtml_core.evaluation import fmt
+    from hrtml_core.report import fmt
 
     console = Console()
     several = len({r["human"] for r in rows}) > 1

@@ -115,6 +115,8 @@ class HrtmlPluginManager(pluggy.PluginManager):
         self.add_hookspecs(hookspecs)
         self.origins: dict[str, str] = {}
         self._registries: dict[str, Registry] = {}
+        self.entry_points_loaded = False
+        """Whether installed plugins were loaded (worker processes build theirs alike)."""
 
     def register(
         self, plugin: object, name: str | None = None, *, origin: str | None = None
@@ -156,6 +158,7 @@ def get_plugin_manager(load_entry_points: bool = True) -> HrtmlPluginManager:
         _check_hook_names(pm, module_name)
     if load_entry_points:
         _load_entry_points(pm)
+        pm.entry_points_loaded = True
     return pm
 
 

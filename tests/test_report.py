@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from helpers import built_in_pm
+
 from hrtml_core import evaluation as ev
 from hrtml_core.cli import make_app
 from hrtml_core.report import ReportError, write_report
@@ -25,7 +27,7 @@ def eval_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
     db = tmp_path_factory.mktemp("report") / "eval.db"
     people = ev.participants(2, "sim", seed=0)
     plan = ev.plan_trials(["easy"], ["passive", "superactive"], people, seconds=10)
-    run = ev.run_eval(plan, db, workers=2)
+    run = ev.run_eval(plan, db, pm=built_in_pm(), workers=2)
     assert run.ran == 4 and not run.failed
     return db
 

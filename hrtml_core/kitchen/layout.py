@@ -15,6 +15,8 @@ from functools import cached_property
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from hrtml_core.kitchen.seats import Seats
+
 Cell = tuple[int, int]
 """A grid cell as (x, y): x to the right, y down, (0, 0) the top-left corner."""
 
@@ -279,6 +281,11 @@ class Layout:
 
     # Named accessors by tile kind. Each is a tuple of Position objects in id
     # order (use `p.id` for position ids, `p.cell` for grid cells).
+    @cached_property
+    def seats(self) -> Seats:
+        """Which chef index is the robot's and which the human's."""
+        return Seats(self.robot)
+
     @cached_property
     def counters(self) -> tuple[Position, ...]:
         return self.positions_of(Tile.COUNTER)
