@@ -64,7 +64,7 @@ def run_layout(name: str, trials: int, seed: int, planner_name: str) -> tuple[li
             statuses[ex.status] += 1
             age += 1
             human = rng.choice(ACTIONS)
-            joint = (action, human) if robot == 0 else (human, action)
+            joint = layout.seats.joint({"robot": action, "human": human})
             state = kitchen.step(state, joint).state
     return times, statuses
 

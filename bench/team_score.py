@@ -14,9 +14,10 @@ import argparse
 import statistics
 import time
 
+from hrtml_plugins.humans import build_human
+
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import load_layout
-from hrtml_plugins.humans import build_human
 from hrtml_core.plugins import get_plugin_manager
 
 

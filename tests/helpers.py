@@ -29,7 +29,7 @@ class Follower(ScriptedHuman):
     def __init__(self, layout_name: str, **kw) -> None:
         super().__init__(**kw)
         lay = load_layout(layout_name)
-        self.agent = RobotAgent(lay, AStarPlanner(), 1 - lay.robot, seed=7)
+        self.agent = RobotAgent(lay, AStarPlanner(), lay.seats.human, seed=7)
 
     def act(self, view: HumanView) -> str:
         # The plan on screen says who is on what: the Manager's pick for the human is the

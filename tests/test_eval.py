@@ -9,11 +9,10 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import built_in_pm
 from typer.testing import CliRunner
 
 import hrtml_core
-from helpers import built_in_pm
-
 from hrtml_core import evaluation as ev
 from hrtml_core.cli import make_app
 from hrtml_core.store import ModeSwitchRow, Store, TickRecord, TrialInfo

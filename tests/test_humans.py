@@ -6,6 +6,7 @@ from dataclasses import replace
 from statistics import mean
 
 import pytest
+from helpers import built_in_pm
 from hrtml_plugins.humans import (
     FollowerHuman,
     GreedyHuman,
@@ -25,7 +26,6 @@ from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import Kitchen, load_layout
 from hrtml_core.plugins import get_plugin_manager, registry
 from hrtml_core.store import Store
-from helpers import built_in_pm
 
 LAYOUTS = ("easy", "medium", "hard", "cramped_room")
 MODES = ("inactive", "passive", "active", "superactive")
@@ -49,9 +49,9 @@ def test_register_human_models_registers_the_three_models():
     lay = load_layout("easy")
     for name in MODELS:
         factory: HumanFactory = reg.get(name)
-        human = factory(lay, 1 - lay.robot, 3, None)
+        human = factory(lay, lay.seats.human, 3, None)
         assert isinstance(human, HumanSource)
-        assert human.chef == 1 - lay.robot
+        assert human.chef == lay.seats.human
 
 
 def test_models_refuse_unknown_params():
@@ -121,7 +121,7 @@ def test_follower_serves_when_instructions_are_shown(tmp_path):
 
 def test_follower_says_yes_to_suggestions_and_never_mind_once_to_questions():
     lay = load_layout("easy")
-    f = FollowerHuman(lay, 1 - lay.robot, 0)
+    f = FollowerHuman(lay, lay.seats.human, 0)
     view = HumanView(layout=lay, state=Kitchen(lay).reset(), chef=f.chef, tick=0,
                      costs=None, conversation_open=True)  # type: ignore[arg-type]
     f.hear(RobotMessage(0, "suggestion", "Shall we do that?", awaiting=True))
@@ -183,7 +183,7 @@ def test_follower_acts_on_suggested_only_when_it_was_shown():
     session.start()
     view = session.human_view()
     target = view.graph.ready()[-1]
-    follower = FollowerHuman(lay, 1 - lay.robot, 0)
+    follower = FollowerHuman(lay, lay.seats.human, 0)
     follower.act(replace(view, suggested=target, instruction=None))
     assert follower.current is None  # not shown: the follower waits
     follower.act(replace(view, suggested=target, instruction="Please get an onion."))
@@ -196,7 +196,7 @@ def test_sim_is_deterministic_per_seed():
     def run(seed: int):
         actions: list[str] = []
         lay = load_layout("cramped_room")
-        human = SimHuman(lay, 1 - lay.robot, seed, {"initiative": 0.3})
+        human = SimHuman(lay, lay.seats.human, seed, {"initiative": 0.3})
         original = human.act
         human.act = lambda view: actions.append(original(view)) or actions[-1]
         _, summary, _ = trial("sim", "cramped_room", "active", seed=seed, human=human)
@@ -209,7 +209,7 @@ def test_sim_is_deterministic_per_seed():
 
 def test_reading_robot_messages_costs_ticks():
     lay = load_layout("easy")
-    sim = SimHuman(lay, 1 - lay.robot, 0, {"skill": 1.0, "reading_ticks": 3})
+    sim = SimHuman(lay, lay.seats.human, 0, {"skill": 1.0, "reading_ticks": 3})
     session = Session(SessionConfig(layout="easy", mode="inactive"), sim, pm=built_in_pm())
     session.start()
     view = session.human_view()
@@ -277,7 +277,7 @@ def test_initiative_requests_wait_for_their_situation():
     view = Session(SessionConfig(layout="cramped_room"), GreedyHuman(lay, 0, 0),
                    pm=built_in_pm()).human_view()
     assert not WHEN["pot_full"](view) and not WHEN["soup_ready"](view)
-    sim = SimHuman(lay, 1 - lay.robot, 0, {"initiative": 1.0})
+    sim = SimHuman(lay, lay.seats.human, 0, {"initiative": 1.0})
     said = [sim.initiate(replace(view, tick=t)) for t in range(40)]
     requests = {p.text for p in PHRASINGS if p.when in ("pot_full", "soup_ready")}
     assert not requests & set(said)

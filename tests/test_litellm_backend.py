@@ -7,16 +7,16 @@ OpenAI client to a `ThreadingHTTPServer` on 127.0.0.1 that the test starts
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import importlib.util
 import json
 import os
 import sys
 import time
+from dataclasses import replace
 
 import pytest
-from helpers import built_in_pm, start_situation as situation
+from helpers import built_in_pm
+from helpers import start_situation as situation
 from hrtml_plugins.llm_backends import litellm_backend
 from hrtml_plugins.llm_backends.litellm_backend import (
     BackendNotReady,

@@ -8,6 +8,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+from helpers import built_in_pm
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 from hrtml_prompts import (
     DEFAULT_SET_DIR,
@@ -34,7 +35,6 @@ from hrtml_core.plugins import PluginError, get_plugin_manager, registry
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.context import build_context
 from hrtml_core.reasoning.requests import RESPONSE_MODELS, RequestKind
-from helpers import built_in_pm
 
 LAYOUTS = ["easy", "medium", "hard", "cramped_room", "counter_circuit", "forced_coordination"]
 runner = CliRunner()

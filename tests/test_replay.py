@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from helpers import built_in_pm, Follower
+from helpers import Follower, built_in_pm
 from hrtml_plugins.llm_backends.replay import ReplayBackend, ReplayError, ReplayExhausted
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 

@@ -8,9 +8,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
-
 from helpers import built_in_pm
+from typer.testing import CliRunner
 
 from hrtml_core import evaluation as ev
 from hrtml_core.cli import make_app

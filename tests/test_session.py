@@ -10,7 +10,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from helpers import built_in_pm, Follower
+from helpers import Follower, built_in_pm
 
 from hrtml_core.framework.humans import ScriptedHuman
 from hrtml_core.framework.session import Session, SessionConfig

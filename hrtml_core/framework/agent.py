@@ -72,7 +72,7 @@ class RobotAgent:
 
     def _on_way(self, state: KitchenState, other_targets: tuple[int, ...]) -> set:
         """Cells on the other chef's shortest ways to its targets, and their doorsteps."""
-        other = state.chefs[1 - self.chef].cell
+        other = state.chefs[self.layout.seats.other(self.chef)].cell
         free = set(self.layout.free_cells)
         cells: set = set()
         for t in other_targets:
@@ -96,7 +96,7 @@ class RobotAgent:
         cell is out of the way, the chef stays put rather than shuffle about.
         """
         me = state.chefs[self.chef].cell
-        other = state.chefs[1 - self.chef].cell
+        other = state.chefs[self.layout.seats.other(self.chef)].cell
         way = self._on_way(state, other_targets)
         if me not in self.blocking and me not in way:
             return None

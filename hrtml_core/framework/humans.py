@@ -65,7 +65,7 @@ class HumanSource(Protocol):
 class HumanFactory(Protocol):
     """What `register_human_models` registers: builds one simulated partner for one trial.
 
-    `chef` is the human's chef index (`1 - layout.robot`), `seed` makes the model
+    `chef` is the human's chef index (`layout.seats.human`), `seed` makes the model
     reproducible, `params` are the model's own settings (None: its defaults).
     """
 

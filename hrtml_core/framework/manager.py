@@ -13,14 +13,15 @@ from dataclasses import dataclass, field, replace
 
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.progress import arrived, feasible, finishes
-from hrtml_core.graph.subtask import OPEN_STATUSES, Chef, Status, Subtask, TaskType
+from hrtml_core.graph.subtask import OPEN_STATUSES, Role, Status, Subtask, TaskType
+from hrtml_core.kitchen.seats import Seats
 from hrtml_core.kitchen.state import Event, EventKind, KitchenState
 from hrtml_core.reasoning.caller import CallRecord, Reasoner
 from hrtml_core.reasoning.checks import check_answer
 from hrtml_core.reasoning.instructions import cost_from
 from hrtml_core.reasoning.requests import AssignmentAnswer, RequestKind, Situation, StatusAnswer
 
-ROLES: tuple[Chef, Chef] = ("robot", "human")
+ROLES: tuple[Role, Role] = ("robot", "human")
 
 STALE_TICKS = 4
 """Ticks without the human getting closer to its subtask before the robot may take it over."""
@@ -37,7 +38,7 @@ class StatusChange:
     name: str
     old: str
     new: str
-    chef: Chef | None = None
+    chef: Role | None = None
     note: str = ""
 
 
@@ -66,11 +67,11 @@ class Manager:
     _best_cost: dict[str, int] = field(default_factory=dict)
     _progress_tick: dict[str, int] = field(default_factory=dict)
 
-    def role(self, chef: int) -> Chef:
-        return "robot" if chef == self.robot else "human"
+    def role(self, chef: int) -> Role:
+        return Seats(self.robot).role(chef)
 
     def index(self, role: str) -> int:
-        return self.robot if role == "robot" else 1 - self.robot
+        return Seats(self.robot).index(role)
 
     # ------------------------------------------------------------- reading --
     def assigned_to(self, role: str) -> int | None:
@@ -85,7 +86,7 @@ class Manager:
         """What the chef's current subtask was expected to cost, in ticks, when assigned."""
         return self._planned[role]
 
-    def free(self) -> tuple[Chef, ...]:
+    def free(self) -> tuple[Role, ...]:
         return tuple(r for r in ROLES if self._assigned[r] is None)
 
     def human_stale(self, tick: int) -> bool:

@@ -14,8 +14,9 @@ from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from hrtml_core.kitchen.seats import Role
+
 Sender = Literal["robot", "human", "system"]
-Role = Literal["robot", "human"]
 Outcome = Literal["ok", "invalid", "error", "timeout", "fallback"]
 
 

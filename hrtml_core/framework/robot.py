@@ -180,7 +180,7 @@ class RobotExecutor:
     def act(self, state: KitchenState) -> str:
         """The robot's action for this tick: one of the six actions, always."""
         me = state.chefs[self.chef]
-        other = state.chefs[1 - self.chef]
+        other = state.chefs[self.layout.seats.other(self.chef)]
         self._history.append(other.cell)
         self._mine.append(me.cell)
         if other.cell != self._standing:

@@ -12,7 +12,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from hrtml_core.graph.subtask import Chef, Subtask
+from hrtml_core.graph.subtask import Role, Subtask
 
 
 class _Op(BaseModel):
@@ -53,8 +53,8 @@ class InsertHandoff(_Op):
     op: Literal["handoff"] = "handoff"
     after: int
     counter: int = Field(description="Position id of the counter used for the hand-off.")
-    giver: Chef | None = None
-    taker: Chef | None = None
+    giver: Role | None = None
+    taker: Role | None = None
 
 
 class SetNotes(_Op):
@@ -63,7 +63,7 @@ class SetNotes(_Op):
     op: Literal["notes"] = "notes"
     ids: list[int]
     notes: str = Field(max_length=200)
-    preferred: Chef | None = None
+    preferred: Role | None = None
 
 
 class AddEmergency(_Op):

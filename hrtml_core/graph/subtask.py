@@ -13,7 +13,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-Chef = Literal["robot", "human"]
+from hrtml_core.kitchen.seats import Role
+
 ItemName = Literal["onion", "tomato", "dish", "soup"]
 
 
@@ -66,7 +67,7 @@ class Subtask(BaseModel):
     status: Status = Status.UNKNOWN
     notes: str = Field(default="", max_length=200,
                        description="Human preferences or instructions for this subtask.")
-    preferred: Chef | None = Field(
+    preferred: Role | None = Field(
         default=None, description="Who should do it, when the human said so."
     )
     parents: list[int] = Field(
@@ -74,7 +75,7 @@ class Subtask(BaseModel):
     )
     priority: float = Field(default=0.0, description="Accumulated cost to the sink.")
     running_time: int = Field(default=0, ge=0, description="Ticks spent executing it.")
-    assignee: Chef | None = Field(default=None, description="Who is executing it now.")
+    assignee: Role | None = Field(default=None, description="Who is executing it now.")
     soup: int = Field(default=0, ge=0,
                       description="Which soup of the trial it belongs to (0 for the first).")
 

@@ -217,7 +217,7 @@ class Layout:
 
     @property
     def human(self) -> int:
-        return 1 - self.robot
+        return self.seats.human
 
     @property
     def width(self) -> int:

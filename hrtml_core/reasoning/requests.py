@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING, Any, Literal
 from pydantic import BaseModel, Field
 
 from hrtml_core.graph.revisions import Revision
-from hrtml_core.graph.subtask import Chef, Subtask
+from hrtml_core.graph.subtask import Role, Subtask
+from hrtml_core.kitchen.seats import Seats
 
 if TYPE_CHECKING:
     from hrtml_core.graph.graph import SubtaskGraph
@@ -94,7 +95,7 @@ RESPONSE_MODELS: dict[RequestKind, type[BaseModel]] = {
 # -------------------------------------------------------------- context ----
 
 class ChefView(BaseModel):
-    role: Chef
+    role: Role
     cell: tuple[int, int]
     facing: str
     holding: str
@@ -122,7 +123,7 @@ class Context(BaseModel):
     message: str = ""
     history: list[str] = Field(default_factory=list)
     query_type: int | None = None
-    free: list[Chef] = Field(default_factory=list)
+    free: list[Role] = Field(default_factory=list)
     events: list[str] = Field(default_factory=list)
     extra: dict[str, Any] = Field(default_factory=dict)
 
@@ -144,7 +145,7 @@ class Situation:
     message: str = ""
     history: list[str] = field(default_factory=list)
     query_type: int | None = None
-    free: tuple[Chef, ...] = ()
+    free: tuple[Role, ...] = ()
     events: list[Event] = field(default_factory=list)
     previous: KitchenState | None = None
     assigned: dict[str, int | None] = field(default_factory=dict)
@@ -153,11 +154,15 @@ class Situation:
     """The trial's length in ticks (None: the layout's own)."""
 
     @property
-    def human(self) -> int:
-        return 1 - self.robot
+    def seats(self) -> Seats:
+        return Seats(self.robot)
 
-    def chef_index(self, who: Chef) -> int:
-        return self.robot if who == "robot" else self.human
+    @property
+    def human(self) -> int:
+        return self.seats.human
+
+    def chef_index(self, who: Role) -> int:
+        return self.seats.index(who)
 
 
 @dataclass

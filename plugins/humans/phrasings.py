@@ -25,7 +25,7 @@ PERSONAS: tuple[Persona, ...] = ("ingredients", "serving")
 
 def _robot_near(view: HumanView) -> bool:
     """The robot stands next to the human: the moment to ask it to step aside."""
-    me, robot = view.state.chefs[view.chef].cell, view.state.chefs[1 - view.chef].cell
+    me, robot = view.state.chefs[view.chef].cell, view.state.chefs[view.layout.seats.other(view.chef)].cell
     return abs(me[0] - robot[0]) + abs(me[1] - robot[1]) <= 1
 
 

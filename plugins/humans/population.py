@@ -84,4 +84,4 @@ def build_human(model: str, layout: Layout, seed: int = 0,
                 pm: HrtmlPluginManager | None = None) -> HumanSource:
     """A registered human model by name; `chef` defaults to the chef the robot is not."""
     factory = registry("human_model", pm).get(model)
-    return factory(layout, 1 - layout.robot if chef is None else chef, seed, params)
+    return factory(layout, layout.seats.human if chef is None else chef, seed, params)

@@ -41,8 +41,8 @@ import time
 import warnings
 from typing import Any
 
-from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.errors import HrtmlError
+from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.reasoning.requests import Completion, Request
 
 ENV_BASE_URL = "HRTML_LLM_BASE_URL"

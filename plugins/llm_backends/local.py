@@ -20,8 +20,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.errors import HrtmlError
+from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.reasoning.caller import DEFAULT_DEADLINES
 from hrtml_core.reasoning.requests import Completion, Request, RequestKind
 

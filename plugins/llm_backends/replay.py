@@ -29,8 +29,8 @@ from collections import Counter, deque
 from pathlib import Path
 from typing import Any
 
-from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.errors import HrtmlError
+from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.reasoning.requests import Completion, Request
 from hrtml_core.store import Store, StoredCall
 

@@ -11,8 +11,8 @@ from hrtml_plugins.llm_backends.rules.assign import assign
 from hrtml_plugins.llm_backends.rules.judge import judge
 from hrtml_plugins.llm_backends.rules.suggest import suggest
 
-from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.graph.recipes import standard_subtasks
+from hrtml_core.reasoning.backend import BackendBase
 from hrtml_core.reasoning.requests import (
     Completion,
     GraphAnswer,

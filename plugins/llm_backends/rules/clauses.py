@@ -27,7 +27,7 @@ from hrtml_plugins.llm_backends.rules.lexicon import (
 from hrtml_plugins.llm_backends.rules.places import TO_RELS, Mention
 from hrtml_plugins.llm_backends.rules.scene import Scene
 
-from hrtml_core.graph.subtask import Chef, ItemName
+from hrtml_core.graph.subtask import ItemName, Role
 
 
 @dataclass
@@ -35,7 +35,7 @@ class Clause:
     """One clause of the message: who does what with which items where."""
 
     tokens: list[str]
-    subject: Chef | Literal["we"] | None = None
+    subject: Role | Literal["we"] | None = None
     explicit: bool = False
     """The subject was named ("I", "you"); False for imperatives and "can you" requests."""
     negated: bool = False
@@ -199,7 +199,7 @@ def mention_list(c: Clause, mentions: list[Mention]) -> list[Mention]:
     return [mentions[i] for i in c.places]
 
 
-def doer_of(c: Clause) -> Chef | None:
+def doer_of(c: Clause) -> Role | None:
     """Who does the clause's work: its subject, the robot for an imperative or request."""
     if c.subject in ("robot", "human"):
         return c.subject  # type: ignore[return-value]

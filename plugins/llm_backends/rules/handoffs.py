@@ -17,7 +17,7 @@ from hrtml_plugins.llm_backends.rules.scene import other
 from hrtml_plugins.llm_backends.rules.work import Work, counter_near, is_open
 
 from hrtml_core.graph.revisions import AddSubtask, InsertHandoff, SetNotes, SetParents
-from hrtml_core.graph.subtask import Chef, Subtask, TaskType
+from hrtml_core.graph.subtask import Role, Subtask, TaskType
 
 
 def handoff(u: Understanding, w: Work) -> str:
@@ -86,7 +86,7 @@ def _children(s: Subtask, w: Work) -> list[Subtask]:
             and w.tiles(k) != {"X"}]
 
 
-def _dish_handoff(get: Subtask, counter: int, giver: Chef | None, taker: Chef | None,
+def _dish_handoff(get: Subtask, counter: int, giver: Role | None, taker: Role | None,
                   w: Work) -> None:
     """A dish goes through a counter: put it there, pick it up, then plate."""
     put_id = w.take_id()
@@ -110,22 +110,22 @@ def _dish_handoff(get: Subtask, counter: int, giver: Chef | None, taker: Chef | 
                                     f"hand-off on counter {counter}", preferred=giver))
 
 
-def _guess_roles(giver: Chef | None, taker: Chef | None, sources: list[int],
-                 w: Work) -> tuple[Chef, Chef]:
+def _guess_roles(giver: Role | None, taker: Role | None, sources: list[int],
+                 w: Work) -> tuple[Role, Role]:
     """Who gives when the human did not say: the chef nearer to where the item comes from."""
     if giver is not None:
         return giver, other(giver)
     if taker is not None:
         return other(taker), taker
 
-    def near(who: Chef) -> int:
+    def near(who: Role) -> int:
         costs = [w.reach(who, s) for s in sources]
         return min((c for c in costs if c is not None), default=10_000)
 
     return ("robot", "human") if near("robot") <= near("human") else ("human", "robot")
 
 
-def _route_counter(sources: list[int], dests: list[int], giver: Chef, taker: Chef,
+def _route_counter(sources: list[int], dests: list[int], giver: Role, taker: Role,
                    w: Work) -> int | None:
     """The empty counter both chefs reach with the cheapest source -> counter -> goal route.
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from hrtml_core.graph.subtask import Chef, ItemName
+from hrtml_core.graph.subtask import ItemName, Role
 
 ActionName = Literal["get", "put", "bring", "cook", "serve", "plate", "move", "pass", "use",
                      "do", "wait"]
@@ -103,7 +103,7 @@ TYPE_ANSWERS: dict[int, frozenset[str]] = {
                   "right now", "the third", "third", "3rd", "something right now",
                   "do something right now", "just now", "now please", "one time"}),
 }
-WHO_ANSWERS: dict[str, Chef] = {
+WHO_ANSWERS: dict[str, Role] = {
     "me": "human", "i": "human", "i will": "human", "i do": "human", "myself": "human",
     "ihandle": "human", "i will do it": "human", "i will handle": "human",
     "i will do them": "human", "let me": "human",

@@ -12,7 +12,7 @@ from typing import Literal
 from hrtml_plugins.llm_backends.rules.lexicon import PLURAL, SPECIFIC_ACTIONS, ActionName
 from pydantic import BaseModel, Field
 
-from hrtml_core.graph.subtask import Chef, ItemName, TaskType
+from hrtml_core.graph.subtask import ItemName, Role, TaskType
 from hrtml_core.kitchen.layout import Cell
 
 QueryType = Literal[0, 1, 2, 3]
@@ -54,7 +54,7 @@ INTENT_TYPE: dict[Intent, QueryType] = {
 class Assignment(BaseModel):
     """One "who does what" of a preference: `who` should do the matching subtasks."""
 
-    who: Chef
+    who: Role
     items: list[ItemName] = Field(default_factory=list)
     actions: list[ActionName] = Field(default_factory=list)
     stations: list[str] = Field(default_factory=list,
@@ -83,11 +83,11 @@ class Understanding(BaseModel):
     """For query type 0: what to ask the human."""
     items: list[ItemName] = Field(default_factory=list)
     actions: list[ActionName] = Field(default_factory=list)
-    who: Chef | None = None
+    who: Role | None = None
     """Who the message is about doing the work (the first clause's subject)."""
     assignments: list[Assignment] = Field(default_factory=list)
-    giver: Chef | None = None
-    taker: Chef | None = None
+    giver: Role | None = None
+    taker: Role | None = None
     counter: int | None = None
     """A counter position id the human named (a hand-off or where to put an item)."""
     counters: list[int] = Field(default_factory=list)

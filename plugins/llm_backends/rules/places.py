@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from hrtml_plugins.llm_backends.rules.lexicon import ID_KEYWORDS, STATION_TILES, TILE_WORD
 from hrtml_plugins.llm_backends.rules.scene import Scene
 
-from hrtml_core.graph.subtask import Chef
+from hrtml_core.graph.subtask import Role
 from hrtml_core.kitchen.layout import Cell, Layout
 
 _SIDES = r"left|right|top|bottom|upper|lower|leftmost|rightmost|topmost|bottommost"
@@ -173,7 +173,7 @@ def resolve(m: Mention, ctx: Scene) -> None:
 
 
 def nearest_counter(ctx: Scene, anchor: list[int] | None = None, near: Cell | None = None,
-                    who_near: tuple[Chef, ...] = (), both: bool = True,
+                    who_near: tuple[Role, ...] = (), both: bool = True,
                     exclude: frozenset[int] = frozenset()) -> int | None:
     """The empty counter that best matches a description.
 

@@ -8,14 +8,14 @@ from hrtml_plugins.llm_backends.rules.meaning import Intent, Understanding, plur
 from hrtml_plugins.llm_backends.rules.places import VIA_RELS, Mention, counter_for
 from hrtml_plugins.llm_backends.rules.scene import Scene, other
 
-from hrtml_core.graph.subtask import Chef, ItemName
+from hrtml_core.graph.subtask import ItemName, Role
 
 
 def read_handoff(message: str, clauses: list[Clause], mentions: list[Mention], ctx: Scene,
                  forced: bool) -> Understanding | str | None:
     """1: an item goes through a counter, one chef putting it there and the other taking it."""
-    giver: Chef | None = None
-    taker: Chef | None = None
+    giver: Role | None = None
+    taker: Role | None = None
     where: list[Mention] = []
     items: list[ItemName] = []
     found = False

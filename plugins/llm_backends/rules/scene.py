@@ -9,13 +9,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hrtml_core.graph.subtask import Chef
+from hrtml_core.graph.subtask import Role
 from hrtml_core.kitchen.layout import Cell, Layout
 from hrtml_core.kitchen.state import KitchenState, item_name
 from hrtml_core.planning.costs import CostTable
 
 
-def other(who: Chef) -> Chef:
+def other(who: Role) -> Role:
     return "human" if who == "robot" else "robot"
 
 
@@ -30,15 +30,15 @@ class Scene:
 
     @property
     def human(self) -> int:
-        return 1 - self.robot
+        return self.layout.seats.human
 
-    def cell_of(self, who: Chef) -> Cell:
+    def cell_of(self, who: Role) -> Cell:
         index = self.robot if who == "robot" else self.human
         if self.state is not None:
             return self.state.chefs[index].cell
         return self.layout.starts[index]
 
-    def held(self, who: Chef) -> str | None:
+    def held(self, who: Role) -> str | None:
         if self.state is None:
             return None
         index = self.robot if who == "robot" else self.human
@@ -50,7 +50,7 @@ class Scene:
             return False
         return self.layout.positions[pid].cell in self.state.objects
 
-    def reach(self, who: Chef, pid: int) -> int | None:
+    def reach(self, who: Role, pid: int) -> int | None:
         return self.costs.cell_cost(self.cell_of(who), pid)
 
     def both_reach(self, pid: int) -> bool:

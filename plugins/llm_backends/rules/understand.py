@@ -47,7 +47,7 @@ from hrtml_plugins.llm_backends.rules.read_preference import read_preference
 from hrtml_plugins.llm_backends.rules.read_temporary import read_temporary
 from hrtml_plugins.llm_backends.rules.scene import Scene
 
-from hrtml_core.graph.subtask import Chef, ItemName
+from hrtml_core.graph.subtask import ItemName, Role
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.kitchen.state import KitchenState
 from hrtml_core.planning.costs import cost_table
@@ -148,7 +148,7 @@ def _answer_to_question(message: str, previous: str, ctx: Scene) -> Understandin
 
 
 def _understand(message: str, ctx: Scene, forced: int | None,
-                who: Chef | None = None) -> Understanding:
+                who: Role | None = None) -> Understanding:
     text = apply_corrections(normalize(message))
     text = _SUGGESTIONS.sub("", text)
     text, mentions = extract_places(text)

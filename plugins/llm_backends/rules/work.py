@@ -12,7 +12,7 @@ from hrtml_plugins.llm_backends.rules.scene import Scene
 
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.revisions import Revision
-from hrtml_core.graph.subtask import Chef, Status, Subtask
+from hrtml_core.graph.subtask import Role, Status, Subtask
 from hrtml_core.kitchen.state import Soup, item_name
 from hrtml_core.reasoning.requests import Situation
 
@@ -54,7 +54,7 @@ def is_open(s: Subtask) -> bool:
     return s.status != Status.SUCCESS and not s.temporary
 
 
-def counter_near(w: Work, who: Chef, exclude: Iterable[int] = ()) -> int | None:
+def counter_near(w: Work, who: Role, exclude: Iterable[int] = ()) -> int | None:
     """The empty counter nearest to a chef that both chefs can reach."""
     skip = set(exclude)
     options = [pid for pid in w.ids("X") if pid not in skip and not w.occupied(pid)
