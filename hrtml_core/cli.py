@@ -92,6 +92,8 @@ def make_app() -> typer.Typer:
     from hrtml_core.cli_eval import eval_command, report_command
     new_app.command("eval")(eval_command)
     new_app.command("report")(report_command)
+    from hrtml_core.cli_web import add_web_commands
+    add_web_commands(new_app)
     if layouts_app is not None:
         new_app.add_typer(layouts_app, name="layouts")
     new_app.add_typer(llm_app, name="llm")
