@@ -78,9 +78,13 @@ class BrowserHuman:
                    "text": message.text, "awaiting": message.awaiting, "tick": message.tick})
 
 
-def _signature(graph: Any) -> tuple | None:
+def _signature(graph: Any, full: bool = False) -> tuple | None:
+    """What the page (full) or a replay (status and assignee) needs to see change."""
     if graph is None:
         return None
+    if full:
+        return tuple((s.id, s.name, s.status.value, s.assignee, s.preferred, s.notes,
+                      tuple(s.parents)) for s in graph.subtasks)
     return tuple((s.id, s.status.value, s.assignee) for s in graph.subtasks)
 
 
@@ -280,7 +284,7 @@ class Game:
                  "paused": bool(self.paused or s.conversation_open),
                  "conversation_open": bool(s.conversation_open),
                  "instruction": s.shown_instruction}
-        sig = _signature(s.coordinator.graph)
+        sig = _signature(s.coordinator.graph, full=True)
         if sig != self._graph_sig:
             frame["graph"] = graph_json(s.coordinator.graph)
             self._graph_sig = sig
