@@ -43,7 +43,8 @@ def play_server(*, layout: str, mode: str, llm: str, planner: str, seconds: floa
 
 def study_server(protocol: Any, *, participant: str, db: str, llm: str, host: str,
                  port: int) -> tuple[ServerConfig, str]:
-    from hrtml_core.web.study import StudyTab, check_participant
+    from hrtml_core.web.study import check_participant
+    from hrtml_core.web.study_tab import StudyTab
 
     backend, line = describe_backend(llm)
     check_participant(participant)

@@ -29,7 +29,7 @@ export function showState(msg) {
   $("score").textContent = s.score;
   $("time").textContent = `${Math.ceil(s.seconds_left)} s`;
   $("order").textContent = fmtOrder(s.orders.current);
-  $("next").textContent = s.orders.next.map(o => o.text).join(", ") || "-";
+  $("next-orders").textContent = s.orders.next.map(o => o.text).join(", ") || "-";
   $("status").textContent = view.paused ? "paused" : "";
   $("paused-note").hidden = !view.paused;
   const ins = $("instruction");
