@@ -104,4 +104,5 @@ export function start(config) {
   }));
   wireControls(send, () => playing && !view.ended);
   document.getElementById("title").textContent = `hrtml study: ${config.participant}`;
+  document.getElementById("mode").hidden = true;  // participants do not see the mode names
 }
