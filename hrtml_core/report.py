@@ -54,6 +54,8 @@ class Report:
     notes: list[str] = field(default_factory=list)
     source: str = ""
     trials: int = 0
+    study: list[str] = field(default_factory=list)
+    """README lines of the study figures (preferences, ratings, their relation)."""
 
 
 def colour(mode: str) -> str:
@@ -202,10 +204,16 @@ def write_report(db: str | Path, out: str | Path | None = None) -> Report:
         report.files.append(file)
         return file
 
-    _box_figure(plt, metrics, lambda m: m.score, "score", "Score per layout by feedback mode",
-                subtitle, target("scores.png"))
-    _box_figure(plt, metrics, lambda m: m.robot_messages, "robot messages per trial",
-                "Robot messages by feedback mode", subtitle, target("messages.png"))
+    from hrtml_core.report_study import split_sources, write_study_figures
+
+    for suffix, who, group in split_sources(metrics):  # people and simulations never share
+        sub = f"{len(group)} trials, {describe_source(group)}"
+        _box_figure(plt, group, lambda m: m.score, "score",
+                    f"Score per layout by feedback mode ({who})", sub,
+                    target(f"scores{suffix}.png"))
+        _box_figure(plt, group, lambda m: m.robot_messages, "robot messages per trial",
+                    f"Robot messages by feedback mode ({who})", sub,
+                    target(f"messages{suffix}.png"))
     if any(m.reading_ticks is not None for m in metrics):
         _box_figure(plt, metrics, lambda m: m.reading_ticks, "ticks lost reading",
                     "Human reading time by feedback mode", subtitle, target("reading_time.png"))
@@ -219,6 +227,8 @@ def write_report(db: str | Path, out: str | Path | None = None) -> Report:
     else:
         report.notes.append("no trial switched feedback mode (mode_switches is empty): "
                             "adaptive_timeline.png not written")
+    report.study = write_study_figures(plt, path, metrics, target, report.notes, colour,
+                                       mode_rank, layout_rank)
     write_csv(metrics, target("trials.csv"))
     readme = target("README.txt")
     readme.write_text(_readme(path, metrics, report), encoding="utf-8")
@@ -244,7 +254,11 @@ def _readme(db: str, metrics: Sequence[TrialMetrics], report: Report) -> str:
         "trials.csv": "one row per trial: " + ", ".join(CSV_COLUMNS),
         "README.txt": "this file",
     }
-    lines += [f"  {f.name}: {about.get(f.name, '')}" for f in report.files]
+    study_files = {line.split(":", 1)[0] for line in report.study}
+    lines += [f"  {f.name}: "
+              f"{about.get(f.name.replace('_people', '').replace('_simulated', ''), '')}"
+              for f in report.files if f.name not in study_files]
+    lines += [f"  {line}" for line in report.study]
     if report.notes:
         lines += ["", "Notes:"] + [f"  {n}" for n in report.notes]
     heading = ("Means per layout and mode (score ± SD, soups, robot messages, reading ticks, "
