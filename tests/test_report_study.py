@@ -8,9 +8,9 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from hrtml_core.report import write_report  # noqa: E402
-from hrtml_core.report_study import mean_se, pearson, split_sources  # noqa: E402
-from hrtml_core.store import Store, TickRecord, TrialInfo  # noqa: E402
+from hrtml_core.report import write_report
+from hrtml_core.report_study import mean_se, pearson, split_sources
+from hrtml_core.store import Store, TickRecord, TrialInfo
 
 
 def _trial(store, layout, mode, human, participant, score):

@@ -10,11 +10,11 @@ import pytest
 pytest.importorskip("fastapi")
 pytest.importorskip("websockets")
 
-from webtools import recv_until, server, ws_connect  # noqa: E402
-from websockets.exceptions import ConnectionClosed, InvalidStatus  # noqa: E402
+from websockets.exceptions import ConnectionClosed, InvalidStatus
+from webtools import recv_until, server, ws_connect
 
-from hrtml_core.store import Store  # noqa: E402
-from hrtml_core.web.messages import BadMessage, RateLimit, parse  # noqa: E402
+from hrtml_core.store import Store
+from hrtml_core.web.messages import BadMessage, RateLimit, parse
 
 
 @pytest.fixture(scope="module")

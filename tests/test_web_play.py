@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from webtools import browser, need_browser, server, shots, wait_for
 
 from hrtml_core.store import Store
@@ -18,7 +19,7 @@ def _press_until(page, key: str, expression: str, tries: int = 6) -> None:
         try:
             page.wait_for_function(expression, timeout=1500)
             return
-        except Exception:
+        except PlaywrightTimeout:
             continue
     raise AssertionError(f"{expression} never held after pressing {key} {tries} times")
 

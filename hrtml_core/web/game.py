@@ -148,6 +148,15 @@ def describe_backend(llm: str) -> tuple[str, str]:
     return name, choice.describe()
 
 
+def offer(inbox: queue.Queue[Any], message: Any) -> bool:
+    """Queue a message for a tab's worker; False when its inbox is full (dropped)."""
+    try:
+        inbox.put_nowait(message)
+        return True
+    except queue.Full:
+        return False
+
+
 class Game:
     """One trial for one tab. `run()` plays it on the calling thread and returns its end."""
 
@@ -168,11 +177,7 @@ class Game:
     # -- from the WebSocket side (any thread) ---------------------------------
     def post(self, message: Any) -> bool:
         """Queue a validated client message; False when the inbox is full (dropped)."""
-        try:
-            self.inbox.put_nowait(message)
-            return True
-        except queue.Full:
-            return False
+        return offer(self.inbox, message)
 
     def stop(self) -> None:
         """The tab went away: end the trial as abandoned at the next chance."""

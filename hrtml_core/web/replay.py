@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from hrtml_core.errors import HrtmlError
 from hrtml_core.web import WebError
 from hrtml_core.web.game import open_store, replay_kitchen
 from hrtml_core.web.view import layout_json, state_json, stored_graph_json
@@ -60,7 +61,7 @@ def frames(db: str, trial_id: int) -> dict[str, Any]:
         store.close()
     try:
         layout, kitchen = replay_kitchen(trial.layout)
-    except Exception as error:  # a layout file that is not at hand any more
+    except (HrtmlError, OSError) as error:  # a layout file that is not at hand any more
         raise WebError(f"cannot load layout {trial.layout!r} of trial {trial_id}: {error}") \
             from None
     total = trial.ticks_planned

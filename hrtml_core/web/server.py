@@ -221,7 +221,7 @@ def _run_worker(worker: Any, emit: Callable[[dict[str, Any]], None]) -> None:
         worker.run()
     except HrtmlError as exc:
         emit(error(str(exc)))
-    except Exception as exc:  # a tab's failure must not take the server down
+    except Exception as exc:  # noqa: BLE001 - a tab's failure must not take the server down
         emit(error(f"internal error: {type(exc).__name__}: {exc}"))
         import traceback
 

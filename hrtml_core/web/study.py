@@ -64,7 +64,7 @@ class Question(BaseModel):
                 raise ValueError(f"{self.id}: between {self.min:g} and {self.max:g}")
             return int(value) if value == int(value) else float(value)
         if not isinstance(value, str):
-            raise ValueError(f"{self.id}: text is expected")
+            raise ValueError(f"{self.id}: text is expected")  # noqa: TRY004 - shown to the tab
         if self.type == "consent" and value != "yes":
             raise ValueError(f"{self.id}: consent is needed to take part")
         if self.type == "choice" and value not in self.options:

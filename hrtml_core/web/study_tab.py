@@ -12,7 +12,7 @@ import queue
 import threading
 from typing import Any
 
-from hrtml_core.web.game import Emit, Game, GameSettings, open_store
+from hrtml_core.web.game import Emit, Game, GameSettings, offer, open_store
 from hrtml_core.web.messages import PLAY_KINDS, error
 from hrtml_core.web.study import STEP_MARK, Progress, Protocol, Step, participant_seed, progress
 
@@ -35,20 +35,13 @@ class StudyTab:
         game = self.game
         if game is not None and message.type in PLAY_KINDS:
             return game.post(message)
-        try:
-            self.inbox.put_nowait(message)
-            return True
-        except queue.Full:
-            return False
+        return offer(self.inbox, message)
 
     def stop(self) -> None:
         self._stop.set()
         if self.game is not None:
             self.game.stop()
-        try:
-            self.inbox.put_nowait(None)
-        except queue.Full:
-            pass
+        offer(self.inbox, None)
 
     def run(self) -> None:
         with self._guard:
