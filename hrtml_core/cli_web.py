@@ -17,6 +17,12 @@ Port = Annotated[int, typer.Option("--port", help="Port (0: a free one).", min=0
 NoBrowser = Annotated[bool, typer.Option("--no-browser", help="Print the address only.")]
 
 
+def _plugin_manager(ctx: typer.Context):
+    from hrtml_core.cli import _plugin_manager as from_context
+
+    return from_context(ctx)
+
+
 def _fail(error: Exception) -> typer.Exit:
     typer.echo(f"error: {error}", err=True)
     return typer.Exit(2)
@@ -27,6 +33,7 @@ def _echo(text: str) -> None:
 
 
 def play_command(
+    ctx: typer.Context,
     layout: Annotated[str, typer.Option("--layout", "-l", help="A built-in name or a file.")]
     = "easy",
     mode: Annotated[str, typer.Option("--mode", "-m", help="Feedback mode.")] = "passive",
@@ -53,8 +60,9 @@ def play_command(
     try:
         from hrtml_core.web.app import play_server
 
-        config, backend_line = play_server(layout=layout, mode=mode, llm=llm, planner=planner,
-                                           seconds=seconds, host=host, port=port, db=str(db))
+        config, backend_line = play_server(_plugin_manager(ctx), layout=layout, mode=mode,
+                                           llm=llm, planner=planner, seconds=seconds,
+                                           host=host, port=port, db=str(db))
         typer.echo(f"backend: {backend_line}", err=True)
         from hrtml_core.web.server import serve
 
@@ -64,6 +72,7 @@ def play_command(
 
 
 def study_command(
+    ctx: typer.Context,
     participant: Annotated[str | None, typer.Option(
         "--participant", "-p", help="The participant's id (seeds their trial order).")] = None,
     db: Annotated[Path, typer.Option("--db", help="The study's store.")]
@@ -95,7 +104,7 @@ def study_command(
     try:
         from hrtml_core.web import study
 
-        proto = study.load_protocol(protocol, layouts=layouts, modes=modes, seconds=seconds)
+        proto = study.load_protocol(_plugin_manager(ctx), protocol, layouts=layouts, modes=modes, seconds=seconds)
         if list_:
             for line in study.list_lines(str(db), proto):
                 typer.echo(line)
@@ -105,8 +114,9 @@ def study_command(
         from hrtml_core.web.app import study_server
         from hrtml_core.web.server import serve
 
-        config, backend_line = study_server(proto, participant=participant, db=str(db),
-                                            llm=llm, host=host, port=port)
+        config, backend_line = study_server(_plugin_manager(ctx), proto,
+                                            participant=participant, db=str(db), llm=llm,
+                                            host=host, port=port)
         typer.echo(f"backend: {backend_line}", err=True)
         serve(config, open_browser=not no_browser, echo=_echo)
     except HrtmlError as error:

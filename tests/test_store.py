@@ -231,7 +231,7 @@ def test_wal_and_pragmas(tmp_path: Path) -> None:
         assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
         assert conn.execute("PRAGMA synchronous").fetchone()[0] == 1  # NORMAL
         assert conn.execute("PRAGMA foreign_keys").fetchone()[0] == 1
-        assert store.schema_version == SCHEMA_VERSION == 3
+        assert store.schema_version == SCHEMA_VERSION == 4
     conn = sqlite3.connect(tmp_path / "deep" / "er" / "s.db")
     assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"  # WAL sticks to the file
     assert conn.execute("PRAGMA application_id").fetchone()[0] == APPLICATION_ID
@@ -299,11 +299,11 @@ def test_v2_database_is_upgraded_and_its_metric_answers_move(tmp_path: Path) -> 
     conn.close()
 
     with Store(path) as store:
-        assert store.schema_version == SCHEMA_VERSION == 3
+        assert store.schema_version == SCHEMA_VERSION == 4
         assert store.metrics(1) == {"initial_mode": "passive", "reading_ticks": 9}
         assert [(a.trial_id, a.question_id, a.answer) for a in store.survey_answers()] == \
             [(1, "fluency", 4), (None, "metric:overall", 1)]
-    assert sqlite3.connect(path).execute("PRAGMA user_version").fetchone()[0] == 3
+    assert sqlite3.connect(path).execute("PRAGMA user_version").fetchone()[0] == 4
 
 
 def test_reading_figures_of_a_v2_file_upgrades_it(tmp_path: Path) -> None:
@@ -490,3 +490,23 @@ def test_a_store_belongs_to_its_thread(store: Store) -> None:
     thread.join()
     assert len(errors) == 1 and isinstance(errors[0], sqlite3.ProgrammingError)
     assert store.trials() == []
+
+
+def test_v3_store_gains_the_abandoned_status_and_keeps_every_row(tmp_path: Path) -> None:
+    path = tmp_path / "v3.db"
+    conn = _old_store(path, 3)
+    conn.execute("PRAGMA foreign_keys = ON")
+    conn.executemany("INSERT INTO ticks (trial_id, tick, robot_action, human_action, reward, "
+                     "score) VALUES (1, ?, 'stay', 'up', 0, 0)", [(t,) for t in range(10)])
+    conn.execute("INSERT INTO trial_metrics (trial_id, name, value) VALUES (1, 'x', 2)")
+    conn.commit()
+    conn.close()
+    with Store(path) as store:
+        assert store.schema_version == SCHEMA_VERSION
+        assert len(store.ticks(1)) == 10 and store.metrics(1) == {"x": 2}
+        trial = store.start_trial(info(seed=4))
+        store.finish_trial(trial, 0, 0, status="abandoned")
+        assert store.trial(trial).status == "abandoned"
+        # the rows of the old trial still belong to it: foreign keys are on again
+        assert store._conn.execute("PRAGMA foreign_keys").fetchone()[0] == 1
+        assert store._conn.execute("PRAGMA foreign_key_check").fetchall() == []

@@ -127,11 +127,9 @@ def test_a_tab_that_disconnects_mid_trial_is_recorded_as_abandoned(srv):
     with Store(srv.db) as store:
         trial = store.trial(start["trial_id"])
         ticks = store.ticks(trial.id)
-        notes = store.survey_answers(trial_id=trial.id)
-    assert trial.status == "aborted"
+    assert trial.status == "abandoned"
     assert 5 <= trial.ticks_done < trial.ticks_planned
     assert [t.tick for t in ticks] == list(range(trial.ticks_done))
-    assert notes[0].question_id == "end:reason" and "abandoned" in notes[0].answer
     assert srv.alive()
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import random
 
 import pytest
+from helpers import built_in_pm
 from webtools import browser, need_browser, server, shots, wait_for
 
 from hrtml_core.framework.humans import ScriptedHuman
@@ -22,7 +23,7 @@ def _recorded(db, seconds: float = 8.0, mode: str = "superactive") -> Session:
                           messages={5: "I will get the onions"})
     with Store(db) as store:
         session = Session(SessionConfig(layout="easy", mode=mode, seconds=seconds), human,
-                          store=store)
+                          pm=built_in_pm(), sink=store)
         session.run()
     return session
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+from helpers import built_in_pm
 from webtools import browser, need_browser, server, shots, wait_for
 
 from hrtml_core.store import Store
@@ -42,7 +43,7 @@ def test_a_participant_walks_through_the_study_and_resumes(tmp_path):
     need_browser()
     out = shots("study")
     db = tmp_path / "study.db"
-    proto = load_protocol(layouts="easy", modes="passive,active", seconds=3)
+    proto = load_protocol(built_in_pm(), layouts="easy", modes="passive,active", seconds=3)
     order = trial_order(proto, "P01")
     assert trial_order(proto, "P01") == order  # seeded by the participant id
     args = (*ARGS, "--db", str(db))
@@ -76,7 +77,7 @@ def test_a_participant_walks_through_the_study_and_resumes(tmp_path):
         page.close()  # the participant closes the browser in the middle of a game
     with Store(db) as store:
         statuses = [t.status for t in store.trials(participant="P01")]
-    assert statuses == ["finished"] * 3 + ["aborted"]
+    assert statuses == ["finished"] * 3 + ["abandoned"]
     with server("study", *args, cwd=tmp_path) as srv, browser() as b:
         page = b.new_page(viewport={"width": 1300, "height": 900})
         page.goto(srv.url)

@@ -308,6 +308,12 @@ class Session:
             self.on_tick(self)
         return not self.done
 
+    def wait(self) -> None:
+        """A tick of the clock while the game is paused (a person's chat box is open):
+        the kitchen does not move; answers that arrive meanwhile are applied."""
+        self.start()
+        self.runner.poll(self.state.timestep)
+
     def _take_human_messages(self) -> None:
         for text in self.human.take_messages(self.human_view()):
             self.say(text)

@@ -21,7 +21,7 @@ from hrtml_core.framework.records import (
     TrialInfo,
 )
 
-TrialStatus = Literal["running", "finished", "crashed", "aborted"]
+TrialStatus = Literal["running", "finished", "crashed", "aborted", "abandoned"]
 
 MetricValue = int | float | str | None
 """A survey answer or a per-trial metric: a number, text or nothing."""

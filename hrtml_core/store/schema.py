@@ -159,6 +159,38 @@ MIGRATIONS: tuple[str, ...] = (
     DELETE FROM survey_answers
         WHERE trial_id IS NOT NULL AND substr(question_id, 1, 7) = 'metric:';
     """,
+    # -- version 4: a trial whose person left (a browser tab closed) is 'abandoned' -----
+    # SQLite cannot change a CHECK constraint in place: the table is rebuilt (foreign
+    # keys are off while migrations run, so the rows that point at trials stay).
+    """
+    CREATE TABLE trials_v4 (
+        id            INTEGER PRIMARY KEY,
+        created_at    TEXT    NOT NULL,
+        layout        TEXT    NOT NULL,
+        mode          TEXT    NOT NULL,
+        backend       TEXT    NOT NULL,
+        planner       TEXT    NOT NULL,
+        human         TEXT    NOT NULL,
+        seed          INTEGER NOT NULL,
+        participant   TEXT,
+        settings_json TEXT    NOT NULL,
+        settings_key  TEXT    NOT NULL,
+        status        TEXT    NOT NULL DEFAULT 'running'
+                      CHECK (status IN ('running', 'finished', 'crashed', 'aborted',
+                                         'abandoned')),
+        ticks_planned INTEGER NOT NULL,
+        ticks_done    INTEGER NOT NULL DEFAULT 0,
+        score         INTEGER NOT NULL DEFAULT 0,
+        soups         INTEGER,
+        ended_at      TEXT,
+        writer        TEXT
+    );
+    INSERT INTO trials_v4 SELECT * FROM trials;
+    DROP TABLE trials;
+    ALTER TABLE trials_v4 RENAME TO trials;
+    CREATE INDEX trials_settings_key ON trials (settings_key);
+    CREATE INDEX trials_status ON trials (status);
+    """,
 )
 """Schema scripts; the database's `user_version` is how many of them it has had."""
 
@@ -204,15 +236,28 @@ def migrate(conn: sqlite3.Connection, path: str) -> int:
     ).fetchone()[0]:
         raise StoreError(f"{path} is an SQLite database but not an hrtml store "
                          "(it has tables but no store schema version)")
-    for number in range(version, SCHEMA_VERSION):
-        conn.execute("BEGIN IMMEDIATE")  # another process may be migrating: wait, recheck
-        try:
-            if version_of(conn) <= number:
-                for statement in statements(MIGRATIONS[number]):
-                    conn.execute(statement)
-                conn.execute(f"PRAGMA user_version = {number + 1}")
-            conn.execute("COMMIT")
-        except BaseException:
-            conn.execute("ROLLBACK")
-            raise
+    if version == SCHEMA_VERSION:
+        return version
+    # Off while tables are rebuilt (a DROP would cascade); it only changes outside a
+    # transaction, and is put back as it was.
+    keys = conn.execute("PRAGMA foreign_keys").fetchone()[0]
+    conn.execute("PRAGMA foreign_keys = OFF")
+    try:
+        for number in range(version, SCHEMA_VERSION):
+            conn.execute("BEGIN IMMEDIATE")  # another process may be migrating: wait, recheck
+            try:
+                if version_of(conn) <= number:
+                    for statement in statements(MIGRATIONS[number]):
+                        conn.execute(statement)
+                    broken = conn.execute("PRAGMA foreign_key_check").fetchall()
+                    if broken:
+                        raise StoreError(f"{path}: migration {number + 1} left rows that "
+                                         f"point at nothing ({broken[:3]})")
+                    conn.execute(f"PRAGMA user_version = {number + 1}")
+                conn.execute("COMMIT")
+            except BaseException:
+                conn.execute("ROLLBACK")
+                raise
+    finally:
+        conn.execute(f"PRAGMA foreign_keys = {'ON' if keys else 'OFF'}")
     return version_of(conn)

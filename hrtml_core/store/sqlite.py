@@ -26,7 +26,7 @@ from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Literal, Self
+from typing import Any, Self
 
 from hrtml_core.framework.records import TickRecord, TrialInfo, dumps
 from hrtml_core.store.rows import (
@@ -106,6 +106,9 @@ def _writer_alive(writer: str | None) -> bool:
 
 
 # -- the store -------------------------------------------------------------------
+
+
+END_STATUSES = ("finished", "aborted", "crashed", "abandoned")
 
 
 class Store:
@@ -274,10 +277,14 @@ class Store:
             self._pending = 0
 
     def finish_trial(self, trial_id: int, score: int, soups: int,
-                     status: Literal["finished", "aborted", "crashed"] = "finished") -> None:
-        """Close a running trial with its final score (commits pending ticks too)."""
-        if status not in ("finished", "aborted", "crashed"):
-            raise StoreError(f"a trial ends as finished, aborted or crashed, not {status!r}")
+                     status: str = "finished") -> None:
+        """Close a running trial with its final score (commits pending ticks too).
+
+        finished: played to the end; aborted: stopped by an error the user must fix;
+        crashed: a bug; abandoned: the person left (a browser tab closed).
+        """
+        if status not in END_STATUSES:
+            raise StoreError(f"a trial ends as {', '.join(END_STATUSES)}, not {status!r}")
         with self._transaction() as conn:
             cursor = conn.execute(
                 "UPDATE trials SET status = ?, score = ?, soups = ?, ended_at = ? "

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.web.game import Game, GameSettings, check_settings, describe_backend, open_store
 from hrtml_core.web.messages import PLAY_KINDS, STUDY_KINDS
 from hrtml_core.web.server import ServerConfig, needs_token, new_token
@@ -22,17 +23,18 @@ def _mark_crashed(db: str) -> None:
         store.close()
 
 
-def play_server(*, layout: str, mode: str, llm: str, planner: str, seconds: float | None,
-                host: str, port: int, db: str | None) -> tuple[ServerConfig, str]:
+def play_server(pm: HrtmlPluginManager, *, layout: str, mode: str, llm: str, planner: str,
+                seconds: float | None, host: str, port: int, db: str | None
+                ) -> tuple[ServerConfig, str]:
     backend, line = describe_backend(llm)
     settings = GameSettings(layout=layout, mode=mode, llm=backend, planner=planner,
                             seconds=seconds, db=db)
-    check_settings(settings)
+    check_settings(settings, pm)
     if db is not None:
         _mark_crashed(db)
 
     def worker(emit: Any) -> Game:
-        return Game(settings, emit)
+        return Game(settings, emit, pm)
 
     config = ServerConfig(page="play", host=host, port=port, worker=worker,
                           allowed_kinds=PLAY_KINDS,
@@ -41,8 +43,8 @@ def play_server(*, layout: str, mode: str, llm: str, planner: str, seconds: floa
     return config, line
 
 
-def study_server(protocol: Any, *, participant: str, db: str, llm: str, host: str,
-                 port: int) -> tuple[ServerConfig, str]:
+def study_server(pm: HrtmlPluginManager, protocol: Any, *, participant: str, db: str, llm: str,
+                 host: str, port: int) -> tuple[ServerConfig, str]:
     from hrtml_core.web.study import check_participant
     from hrtml_core.web.study_tab import StudyTab
 
@@ -52,7 +54,7 @@ def study_server(protocol: Any, *, participant: str, db: str, llm: str, host: st
     lock: dict[str, Any] = {}
 
     def worker(emit: Any) -> StudyTab:
-        return StudyTab(protocol, participant=participant, db=db, llm=backend, emit=emit,
+        return StudyTab(protocol, pm, participant=participant, db=db, llm=backend, emit=emit,
                         lock=lock)
 
     config = ServerConfig(page="study", host=host, port=port, worker=worker,

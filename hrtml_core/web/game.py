@@ -1,8 +1,7 @@
 """The one place the web layer builds and drives a Session and opens the Store.
 
-Why one module: the core's Session and Store are being restructured (a
-`TrialSink`, a separate `start()`); everything the browser needs from them
-goes through here, so porting is a change to this file alone.
+Why one module: everything the browser needs from the Session and the
+Store goes through here, so the rest of the web layer knows neither.
 
 A `Game` is one trial for one browser tab, run on its own thread: the tab's
 WebSocket posts validated messages into its inbox, and the game calls
@@ -24,6 +23,7 @@ from typing import Any
 from pydantic import BaseModel, Field
 
 from hrtml_core.framework.humans import HumanView, RobotMessage
+from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.web.view import graph_json, layout_json, state_json
 
 PERSON = "person"
@@ -127,14 +127,13 @@ def open_store(db: str) -> Any:
     return Store(db)
 
 
-def check_settings(settings: GameSettings) -> None:
+def check_settings(settings: GameSettings, pm: HrtmlPluginManager) -> None:
     """Fail early, with the core's own message, on an unknown layout, mode or planner."""
     from hrtml_core.kitchen.layout_files import load_layout
-    from hrtml_core.plugins import registry
 
     load_layout(settings.layout)
-    registry("feedback_mode").get(settings.mode)
-    registry("planner").get(settings.planner)
+    pm.registry("feedback_mode").get(settings.mode)
+    pm.registry("planner").get(settings.planner)
 
 
 def describe_backend(llm: str) -> tuple[str, str]:
@@ -160,8 +159,10 @@ def offer(inbox: queue.Queue[Any], message: Any) -> bool:
 class Game:
     """One trial for one tab. `run()` plays it on the calling thread and returns its end."""
 
-    def __init__(self, settings: GameSettings, emit: Emit, store: Any | None = None) -> None:
+    def __init__(self, settings: GameSettings, emit: Emit, pm: HrtmlPluginManager,
+                 store: Any | None = None) -> None:
         self.settings = settings
+        self.pm = pm
         self.emit = emit
         self.human = BrowserHuman(emit)
         self.inbox: queue.Queue[Any] = queue.Queue(maxsize=1024)
@@ -197,9 +198,10 @@ class Game:
             config = SessionConfig(layout=s.layout, mode=s.mode, backend=s.llm,
                                    planner=s.planner, human=PERSON, participant=s.participant,
                                    seed=s.seed, seconds=s.seconds, virtual_clock=False)
-            self.session = Session(config, self.human, store=sink)
+            self.session = Session(config, self.human, pm=self.pm, sink=sink)
             if sink is not None:
                 sink.graph = lambda: self.session.coordinator.graph
+            self.session.start()
             self.trial_id = self.session.trial_id
             self._emit_start()
             try:
@@ -237,7 +239,7 @@ class Game:
             late_ms = max(0.0, time.perf_counter() - next_at) * 1000
             next_at += tick_s
             if self.paused or s.conversation_open:
-                s.runner.poll(s.state.timestep)  # an answer may arrive while paused
+                s.wait()  # the kitchen waits; an answer may arrive meanwhile
             else:
                 self.lateness_ms.append(late_ms)
                 s.tick()
@@ -271,14 +273,9 @@ class Game:
         self._emit_state()
 
     def _finish(self, status: str, store: Any) -> None:
-        """Close the trial; "abandoned" (the tab closed) is stored as aborted, with a note."""
+        """Close the trial: finished, crashed, or abandoned (the tab closed mid-trial)."""
         self.status = status
-        stored = "aborted" if status == "abandoned" else status
-        self.session._finish(stored)  # the core has no public finish yet (see module doc)
-        if status == "abandoned" and store is not None and self.trial_id is not None:
-            store.add_survey_answer(self.settings.participant or PERSON, "end:reason",
-                                    f"abandoned: the browser tab closed at tick "
-                                    f"{self.session.state.timestep}", trial_id=self.trial_id)
+        self.session.finish(status)
         self.emit(self.result())
 
     # -- frames ---------------------------------------------------------------
@@ -299,7 +296,7 @@ class Game:
         s = self.session
         self.emit({"type": "start", "layout": layout_json(s.layout), "mode": s.config.mode,
                    "can_chat": bool(s.mode.human_can_chat()),
-                   "backend": getattr(s.backend, "name", s.config.backend),
+                   "backend": s.backend.name,
                    "trial_id": self.trial_id, "seconds": s.seconds})
         self._emit_state()
 

@@ -21,6 +21,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.web import WebError
 
 PARTICIPANT = re.compile(r"^[A-Za-z0-9_.\-]{1,40}$")
@@ -130,8 +131,9 @@ def _names(text: str | None) -> list[str] | None:
     return list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
 
 
-def load_protocol(path: str | Path | None = None, *, layouts: str | None = None,
-                  modes: str | None = None, seconds: float | None = None) -> Protocol:
+def load_protocol(pm: HrtmlPluginManager, path: str | Path | None = None, *,
+                  layouts: str | None = None, modes: str | None = None,
+                  seconds: float | None = None) -> Protocol:
     """The shipped protocol or a lab's file, with the command's overrides applied."""
     try:
         if path is None:
@@ -152,20 +154,19 @@ def load_protocol(path: str | Path | None = None, *, layouts: str | None = None,
         first = error.errors()[0]
         where = ".".join(str(p) for p in first["loc"])
         raise WebError(f"protocol {path or 'protocol.toml'}: {where}: {first['msg']}") from None
-    _check_names(protocol)
+    _check_names(protocol, pm)
     return protocol
 
 
-def _check_names(protocol: Protocol) -> None:
+def _check_names(protocol: Protocol, pm: HrtmlPluginManager) -> None:
     from hrtml_core.errors import HrtmlError
     from hrtml_core.kitchen.layout_files import load_layout
-    from hrtml_core.plugins import registry
 
     try:
         for name in {*protocol.layouts, protocol.tutorial_layout}:
             load_layout(name)
         for mode in protocol.modes:
-            registry("feedback_mode").get(mode)
+            pm.registry("feedback_mode").get(mode)
     except (HrtmlError, KeyError) as error:
         raise WebError(f"protocol: {error}") from None
 

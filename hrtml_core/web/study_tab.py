@@ -12,15 +12,17 @@ import queue
 import threading
 from typing import Any
 
+from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.web.game import Emit, Game, GameSettings, offer, open_store
 from hrtml_core.web.messages import PLAY_KINDS, error
 from hrtml_core.web.study import STEP_MARK, Progress, Protocol, Step, participant_seed, progress
 
 
 class StudyTab:
-    def __init__(self, protocol: Protocol, *, participant: str, db: str, llm: str, emit: Emit,
-                 lock: dict[str, Any]) -> None:
+    def __init__(self, protocol: Protocol, pm: HrtmlPluginManager, *, participant: str, db: str,
+                 llm: str, emit: Emit, lock: dict[str, Any]) -> None:
         self.protocol = protocol
+        self.pm = pm
         self.participant = participant
         self.db = db
         self.llm = llm
@@ -130,7 +132,7 @@ class StudyTab:
                                 participant=self.participant,
                                 seed=participant_seed(self.participant) % 10_000,
                                 tags={"study_step": step.id, "study": self.protocol.name})
-        self.game = Game(settings, self.emit, store=store)
+        self.game = Game(settings, self.emit, self.pm, store=store)
         try:
             self.game.run()
         finally:
