@@ -1,13 +1,19 @@
-"""The ``hrtml`` command line (Typer).
+"""The ``hrtml`` command line (Typer): the app, its entry point, and where commands are added.
 
-Startup stays fast: this module imports only Typer, the plugin machinery and small CLI
-modules; commands import what they need inside their bodies. Plugins add commands through
-the ``register_commands(app)`` hook, called once by :func:`main`.
+One module per command group (``plugins``, ``chat``, ``layouts``, ``llm``, ``prompts``,
+``eval`` with ``report``); :mod:`hrtml_core.cli.common` holds what they share (the plugin
+manager from the Typer context, the ``error: ...`` exit). Command modules import only
+``common`` from this package, and this module imports them only inside
+:func:`add_builtin_commands`, so there are no import cycles.
+
+Startup stays fast: these modules import only Typer and the plugin machinery at their top;
+commands import what they need inside their bodies. :func:`main` builds the process's one
+plugin manager, lets plugins add their commands (the ``register_commands(app)`` hook) and
+hands the manager to every command as the Typer context's ``obj``.
 """
 
 from __future__ import annotations
 
-import json
 import sys
 import warnings
 import weakref
@@ -16,17 +22,9 @@ from typing import Annotated, Any
 import typer
 
 from hrtml_core import __version__
-from hrtml_core.cli_chat import chat_command
-from hrtml_core.cli_layouts import layouts_app
-from hrtml_core.cli_llm import llm_app, prompts_app
+from hrtml_core.cli.common import fail
 from hrtml_core.errors import HrtmlError
-from hrtml_core.plugins import (
-    BUILT_IN,
-    HrtmlPluginManager,
-    PluginWarning,
-    all_entries,
-    get_plugin_manager,
-)
+from hrtml_core.plugins import BUILT_IN, HrtmlPluginManager, PluginWarning, get_plugin_manager
 
 
 def _version_callback(value: bool) -> None:
@@ -35,35 +33,23 @@ def _version_callback(value: bool) -> None:
         raise typer.Exit()
 
 
-def _plugin_manager(ctx: typer.Context) -> HrtmlPluginManager:
-    """The manager :func:`main` built (passed as ``ctx.obj``), or a fresh one."""
-    obj = ctx.find_root().obj
-    if isinstance(obj, HrtmlPluginManager):
-        return obj
-    pm = get_plugin_manager()
-    ctx.find_root().obj = pm
-    return pm
+def add_builtin_commands(target: typer.Typer) -> None:
+    """Add hrtml's own commands to ``target``.
 
+    A new command group is a module of this package (importing only Typer and
+    ``hrtml_core.cli.common`` at its top) plus a line here.
+    """
+    from hrtml_core.cli import chat, layouts, llm, plugins, prompts
+    from hrtml_core.cli import eval as eval_commands
 
-def plugins_command(
-    ctx: typer.Context,
-    as_json: Annotated[
-        bool, typer.Option("--json", help="Print a JSON list of {kind, name, origin}.")
-    ] = False,
-) -> None:
-    """List every registered plugin: its kind, name and origin (built-in or distribution)."""
-    entries = all_entries(_plugin_manager(ctx))
-    if as_json:
-        rows = [{"kind": e.kind, "name": e.name, "origin": e.origin} for e in entries]
-        typer.echo(json.dumps(rows, indent=2))
-        return
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table("kind", "name", "origin", title="hrtml plugins")
-    for e in entries:
-        table.add_row(e.kind, e.name, e.origin if e.origin != BUILT_IN else f"[dim]{e.origin}")
-    Console().print(table)
+    target.command("plugins")(plugins.plugins_command)
+    target.command("chat")(chat.chat_command)
+    target.command("eval")(eval_commands.eval_command)
+    target.command("report")(eval_commands.report_command)
+    target.add_typer(layouts.layouts_app, name="layouts")
+    target.add_typer(llm.llm_app, name="llm")
+    target.add_typer(prompts.prompts_app, name="prompts")
+    # --- New built-in command groups go here (web, play, study, ...) ---
 
 
 def make_app() -> typer.Typer:
@@ -85,17 +71,7 @@ def make_app() -> typer.Typer:
     ) -> None:
         """Human-robot teaming with language feedback in an Overcooked-style kitchen."""
 
-    new_app.command("plugins")(plugins_command)
-    new_app.command("chat")(chat_command)
-
-    # --- Other built-in commands and sub-apps go here (play, eval, study, report, ...) ---
-    from hrtml_core.cli_eval import eval_command, report_command
-    new_app.command("eval")(eval_command)
-    new_app.command("report")(report_command)
-    if layouts_app is not None:
-        new_app.add_typer(layouts_app, name="layouts")
-    new_app.add_typer(llm_app, name="llm")
-    new_app.add_typer(prompts_app, name="prompts")
+    add_builtin_commands(new_app)
     return new_app
 
 
@@ -143,18 +119,20 @@ def _show_warning(message: Warning | str, category: type[Warning], filename: str
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console-script entry point: load plugins, run the app, report user errors briefly."""
+    """Console-script entry point: build the plugin manager, run the app, report user errors.
+
+    The manager built here is the process's only one: commands get it from the Typer
+    context (:func:`hrtml_core.cli.common.plugin_manager`) and pass it down.
+    """
     previous, warnings.showwarning = warnings.showwarning, _show_warning
     try:
         pm = get_plugin_manager()
         add_plugin_commands(app, pm)
         app(args=argv, prog_name="hrtml", obj=pm)
     except HrtmlError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
+        sys.exit(fail(exc).exit_code)
     finally:
         warnings.showwarning = previous
 
 
-if __name__ == "__main__":
-    main()
+__all__ = ["add_builtin_commands", "add_plugin_commands", "app", "main", "make_app"]

@@ -1,0 +1,53 @@
+"""What every command module shares: the plugin manager, the error exit, the common options.
+
+Command modules import this module and nothing else from the CLI package, so the package
+has no import cycles. It imports only Typer and the plugin machinery (no built-in plugin
+is imported here), which keeps ``hrtml --help`` fast.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from hrtml_core.plugins import HrtmlPluginManager, get_plugin_manager
+
+EXIT_USER_ERROR = 2
+"""The exit status of a user error (an unknown name, a bad file...)."""
+
+
+def plugin_manager(ctx: typer.Context) -> HrtmlPluginManager:
+    """The process's plugin manager: the one :func:`hrtml_core.cli.main` built (``ctx.obj``).
+
+    An app invoked without one (``CliRunner().invoke(make_app(), ...)``) gets one built here,
+    once per invocation, and kept on the root context for the other commands of the run.
+    """
+    root = ctx.find_root()
+    if not isinstance(root.obj, HrtmlPluginManager):
+        root.obj = get_plugin_manager()
+    return root.obj
+
+
+def fail(error: object) -> typer.Exit:
+    """Print ``error: <error>`` as one line on stderr; return the exit (status 2) to raise.
+
+    ``raise fail(exc) from None`` in a command; :func:`hrtml_core.cli.main` uses it for
+    every :class:`~hrtml_core.errors.HrtmlError` a command lets through.
+    """
+    typer.echo(f"error: {error}", err=True)
+    return typer.Exit(EXIT_USER_ERROR)
+
+
+LlmOpt = Annotated[str, typer.Option(
+    "--llm", help="rules, local, local:PATH.gguf, replay:DB, PROVIDER/MODEL or auto.")]
+LayoutOpt = Annotated[str, typer.Option("--layout", "-l", help="A built-in name or a file.")]
+PromptsOpt = Annotated[str | None, typer.Option(
+    "--prompts", help="A registered prompt set or a folder (default: the built-in set).")]
+QueryOpt = Annotated[int, typer.Option(
+    "--query-type", "-q", min=1, max=3,
+    help="For revise_graph: the query type (1 structure, 2 preference, 3 temporary).")]
+
+
+__all__ = ["EXIT_USER_ERROR", "LayoutOpt", "LlmOpt", "PromptsOpt", "QueryOpt", "fail",
+           "plugin_manager"]
