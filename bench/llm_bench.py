@@ -34,12 +34,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hrtml_prompts import make_renderer
-from hrtml_prompts.samples import sample_situation
-
-from hrtml_core.plugins import registry
+from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.reasoning.caller import Reasoner
+from hrtml_core.reasoning.prompts import make_renderer
 from hrtml_core.reasoning.requests import RequestKind
+from hrtml_core.reasoning.samples import sample_situation
 from hrtml_core.reasoning.select import describe_choice, resolve_backend
 
 LAYOUTS = "easy,medium,hard,cramped_room,counter_circuit"
@@ -53,14 +52,15 @@ def percentile(values: list[float], q: float) -> float:
 
 
 def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind]) -> dict:
-    backend = resolve_backend(llm)
+    pm = get_plugin_manager()
+    backend = resolve_backend(llm, pm)
     load_s = 0.0
     if hasattr(backend, "model"):  # load the model outside the timings
         t = time.perf_counter()
         backend.model()
         load_s = time.perf_counter() - t
-    rules = registry("llm_backend").get("rules")()
-    reasoner = Reasoner(backend, fallback=rules, render=make_renderer())
+    rules = pm.registry("llm_backend").get("rules")()
+    reasoner = Reasoner(backend, fallback=rules, render=make_renderer(None, pm))
     rows = []
     try:
         for kind in kinds:
@@ -92,7 +92,7 @@ def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind]) -> dict:
             })
     finally:
         reasoner.close()
-    return {"backend": describe_choice(llm), "load_s": round(load_s, 2), "rows": rows}
+    return {"backend": describe_choice(llm, pm), "load_s": round(load_s, 2), "rows": rows}
 
 
 def main() -> None:

@@ -196,6 +196,18 @@ def _check_hook_names(pm: HrtmlPluginManager, plugin_name: str) -> None:
         )
 
 
+def require_manager(pm: HrtmlPluginManager | None, what: str) -> HrtmlPluginManager:
+    """``pm`` itself; ``None`` is a TypeError: ``what`` must be handed the plugin manager.
+
+    There is no process-wide manager to fall back on: the entry point (``hrtml_core.cli.main``,
+    a test, a script) builds one with :func:`get_plugin_manager` and passes it down.
+    """
+    if pm is None:
+        raise TypeError(f"{what} needs the plugin manager (pm): build it once with "
+                        "hrtml_core.plugins.get_plugin_manager() and pass it down")
+    return pm
+
+
 def registry(kind: str, pm: HrtmlPluginManager | None = None) -> Registry:
     """The registry of ``kind`` (``"planner"``, ...), built once per plugin manager."""
     pm = pm if pm is not None else default_plugin_manager()

@@ -15,12 +15,12 @@ import logging
 import pytest
 from hrtml_plugins.llm_backends import local
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
-from hrtml_prompts import make_renderer
-from hrtml_prompts.samples import sample_situation
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.reasoning.caller import Reasoner
+from hrtml_core.reasoning.prompts import make_renderer
 from hrtml_core.reasoning.requests import RESPONSE_MODELS, RequestKind
+from hrtml_core.reasoning.samples import sample_situation
 from hrtml_core.reasoning.select import choose, resolve_backend
 
 _missing = ("llama-cpp-python is not installed" if not local.llama_available() else
@@ -70,12 +70,12 @@ def test_every_kind_gives_a_valid_answer_or_a_logged_fallback(check, kind):
              row["fallback"], row["latency_ms"], row["tokens_in"], row["tokens_out"])
 
 
-def test_the_model_is_loaded_once_and_shared(check):
+def test_the_model_is_loaded_once_and_shared(check, pm):
     assert local.load_count() == 1  # by the check above
     model = local.LocalBackend().model()
-    other = resolve_backend("local")
+    other = resolve_backend("local", pm)
     assert other.model() is model
-    reasoner = Reasoner(other, fallback=RulesBackend(), render=make_renderer())
+    reasoner = Reasoner(other, fallback=RulesBackend(), render=make_renderer(None, pm))
     result = reasoner.call(RequestKind.JUDGE, sample_situation(RequestKind.JUDGE))
     reasoner.close()
     assert result.record.backend == "local:SmolLM2-135M-Instruct.Q4_1"
@@ -97,12 +97,12 @@ def test_constrained_output_is_json_of_the_schema(check):
     assert completion.tokens_in > 100 and 0 < completion.tokens_out <= 80
 
 
-def test_auto_picks_the_local_model_when_nothing_is_configured(monkeypatch, tmp_path):
+def test_auto_picks_the_local_model_when_nothing_is_configured(monkeypatch, tmp_path, pm):
     monkeypatch.delenv("HRTML_LLM", raising=False)
     monkeypatch.setenv("HRTML_CONFIG", str(tmp_path / "none.toml"))
-    assert choose("auto").name == "local"
+    assert choose("auto", pm).name == "local"
 
 
-def test_a_missing_model_file_is_a_clear_error(tmp_path):
+def test_a_missing_model_file_is_a_clear_error(tmp_path, pm):
     with pytest.raises(HrtmlError, match="no such model file"):
-        resolve_backend(f"local:{tmp_path / 'nope.gguf'}")
+        resolve_backend(f"local:{tmp_path / 'nope.gguf'}", pm)

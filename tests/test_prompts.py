@@ -9,21 +9,7 @@ from pathlib import Path
 
 import pytest
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
-from hrtml_prompts import (
-    DEFAULT_SET_DIR,
-    TEMPLATE_NAMES,
-    VARIABLES,
-    PromptSet,
-    PromptSetError,
-    compact_schema,
-    context_variables,
-    default_prompt_set,
-    load_prompt_set,
-    make_renderer,
-    resolve_prompt_set,
-    template_name,
-)
-from hrtml_prompts.samples import sample_situation
+from hrtml_prompts import DEFAULT_SET_DIR, default_prompt_set
 from typer.testing import CliRunner
 
 from hrtml_core import cli
@@ -33,7 +19,20 @@ from hrtml_core.hookspecs import Register, hookimpl
 from hrtml_core.plugins import PluginError, get_plugin_manager, registry
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.context import build_context
+from hrtml_core.reasoning.prompts import (
+    TEMPLATE_NAMES,
+    VARIABLES,
+    PromptSet,
+    PromptSetError,
+    compact_schema,
+    context_variables,
+    load_prompt_set,
+    make_renderer,
+    resolve_prompt_set,
+    template_name,
+)
 from hrtml_core.reasoning.requests import RESPONSE_MODELS, RequestKind
+from hrtml_core.reasoning.samples import sample_situation
 
 LAYOUTS = ["easy", "medium", "hard", "cramped_room", "counter_circuit", "forced_coordination"]
 runner = CliRunner()
@@ -52,7 +51,7 @@ def test_default_set_is_registered_and_complete() -> None:
     assert "default" in registry("prompt_set", pm)
     ps = resolve_prompt_set("default", pm)
     assert isinstance(ps, PromptSet) and sorted(ps.templates) == sorted(TEMPLATE_NAMES)
-    assert ps is default_prompt_set() and resolve_prompt_set(None) is ps
+    assert ps is default_prompt_set() and resolve_prompt_set(None, pm) is ps
 
 
 def test_every_template_variable_is_defined() -> None:
@@ -108,7 +107,7 @@ def test_schema_is_compact_but_complete() -> None:
         assert set(json.loads(text).get("properties", {})) == set(full.get("properties", {}))
 
 
-def test_reasoner_with_renderer_sends_rendered_messages() -> None:
+def test_reasoner_with_renderer_sends_rendered_messages(pm) -> None:
     seen = []
 
     class Spy(RulesBackend):
@@ -116,7 +115,7 @@ def test_reasoner_with_renderer_sends_rendered_messages() -> None:
             seen.append(request.messages)
             return super().complete(request)
 
-    reasoner = Reasoner(Spy(), render=make_renderer("default"))
+    reasoner = Reasoner(Spy(), render=make_renderer("default", pm))
     reasoner.call(RequestKind.ASSIGN, sample_situation(RequestKind.ASSIGN))
     assert seen and seen[0][0]["role"] == "system" and "robot_subtask" in seen[0][1]["content"]
 
@@ -165,11 +164,11 @@ def test_undefined_variable_in_a_partial_and_other_mistakes(tmp_path: Path) -> N
     assert any(p.startswith(f"{d / 'assign.txt'}:4: stray '$'") for p in problems)
 
 
-def test_not_a_folder_is_an_error(tmp_path: Path) -> None:
+def test_not_a_folder_is_an_error(tmp_path: Path, pm) -> None:
     with pytest.raises(PromptSetError, match="not a folder"):
         load_prompt_set(tmp_path / "nope")
     with pytest.raises(PluginError, match="unknown prompt set 'nope'.*default"):
-        resolve_prompt_set("nope")
+        resolve_prompt_set("nope", pm)
 
 
 # --- --prompts DIR, third-party sets --------------------------------------------------------

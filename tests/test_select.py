@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from hrtml_core.plugins import HrtmlPluginManager, get_plugin_manager
+from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.reasoning.select import BackendSpecError, choose, resolve_backend
 
 BUNDLED = "llama.cpp, bundled SmolLM2-135M-Instruct"
@@ -14,11 +14,6 @@ UNKNOWN = ("unknown --llm value 'nope'; accepted forms: auto; rules; local; loca
            "replay:DB; PROVIDER/MODEL (litellm, e.g. openai/gpt-4o, ollama/llama3.1); "
            "NAME[:ARG] (a registered backend). Registered backends: litellm, local, replay, "
            "rules")
-
-
-@pytest.fixture
-def pm() -> HrtmlPluginManager:
-    return get_plugin_manager(load_entry_points=False)
 
 
 @pytest.fixture

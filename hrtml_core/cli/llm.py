@@ -41,12 +41,11 @@ def llm_check(
     fallback, exactly as in a session. Exits with status 0 only when every kind got a
     valid answer from the backend itself, without falling back.
     """
-    from hrtml_prompts import make_renderer, resolve_prompt_set
-    from hrtml_prompts.samples import sample_situation
-
     from hrtml_core.plugins import registry
     from hrtml_core.reasoning.caller import Reasoner
+    from hrtml_core.reasoning.prompts import make_renderer, resolve_prompt_set
     from hrtml_core.reasoning.requests import RequestKind
+    from hrtml_core.reasoning.samples import sample_situation
     from hrtml_core.reasoning.select import choose, resolve_backend
 
     pm = plugin_manager(ctx)

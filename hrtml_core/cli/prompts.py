@@ -20,9 +20,8 @@ prompts_app = typer.Typer(help="Prompt sets: list them, check a folder, show a r
 @prompts_app.command("list")
 def prompts_list(ctx: typer.Context) -> None:
     """List the registered prompt sets and the templates a set must have."""
-    from hrtml_prompts import TEMPLATE_NAMES
-
     from hrtml_core.plugins import registry
+    from hrtml_core.reasoning.prompts import TEMPLATE_NAMES
 
     for entry in registry("prompt_set", plugin_manager(ctx)).entries():
         typer.echo(f"{entry.name}  ({entry.origin})")
@@ -35,7 +34,7 @@ def prompts_check(
     prompts: Annotated[str, typer.Argument(help="A registered prompt set or a folder.")],
 ) -> None:
     """Load and validate a prompt set; errors name the file and line."""
-    from hrtml_prompts import resolve_prompt_set
+    from hrtml_core.reasoning.prompts import resolve_prompt_set
 
     ps = resolve_prompt_set(prompts, plugin_manager(ctx))
     typer.echo(f"{ps.name}: {len(ps.templates)} templates, {len(ps.partials)} partials, ok "
@@ -55,12 +54,11 @@ def prompts_show(
     = False,
 ) -> None:
     """Print the prompt a request of KIND would send, rendered on a layout's start state."""
-    from hrtml_prompts import TEMPLATE_NAMES, resolve_prompt_set, template_name
-    from hrtml_prompts.samples import sample_situation
-
     from hrtml_core.errors import HrtmlError
     from hrtml_core.reasoning.context import build_context
+    from hrtml_core.reasoning.prompts import TEMPLATE_NAMES, resolve_prompt_set, template_name
     from hrtml_core.reasoning.requests import RequestKind
+    from hrtml_core.reasoning.samples import sample_situation
 
     kinds = {k.value: k for k in RequestKind}
     if kind in kinds:

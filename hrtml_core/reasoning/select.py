@@ -174,9 +174,10 @@ def renderer_for(prompts: str | None, backend: Any,
     one for every backend that reads messages (none for the in-process rules backend)."""
     if prompts is None and getattr(backend, "inline", False):
         return None
-    from hrtml_prompts import make_renderer, resolve_prompt_set
+    from hrtml_core.plugins import default_plugin_manager
+    from hrtml_core.reasoning.prompts import resolve_prompt_set
 
-    return make_renderer(resolve_prompt_set(prompts, pm))
+    return resolve_prompt_set(prompts, pm or default_plugin_manager()).render
 
 
 __all__ = [

@@ -23,6 +23,10 @@ Variables are the ones in :data:`VARIABLES` plus the set's partials (partials
 may use the variables, not other partials). Everything is checked when the set
 is loaded: a missing or unknown template, an unknown section, an undefined
 variable or a stray ``$`` is a :class:`PromptSetError` naming the file and line.
+
+Sets are registered by name through the ``register_prompt_sets`` hook (the built-in
+``default`` set is data in ``prompts/default/``, registered by ``hrtml_prompts``), or
+used directly as a folder: :func:`resolve_prompt_set` takes either.
 """
 
 from __future__ import annotations
@@ -34,10 +38,17 @@ import tomllib
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.reasoning.requests import RESPONSE_MODELS, Context, RequestKind
+
+if TYPE_CHECKING:
+    from hrtml_core.plugins import HrtmlPluginManager
+    from hrtml_core.reasoning.caller import Renderer
+
+DEFAULT_SET = "default"
+"""The registered set used when none is named."""
 
 ROLES = ("system", "user", "assistant")
 _SECTION = re.compile(r"^\[(\w+)\]\s*$")
@@ -303,7 +314,47 @@ def context_variables(kind: RequestKind, context: Context) -> dict[str, str]:
     }
 
 
+
+# ---------------------------------------------------------- resolving ----
+
+def resolve_prompt_set(spec: str | Path | None, pm: HrtmlPluginManager) -> PromptSet:
+    """A prompt set by registered name, or from a folder (anything that is a directory).
+
+    ``None`` or ``""`` gives the registered ``default`` set. An unknown name that is not a
+    folder is an error listing the registered names.
+    """
+    from hrtml_core.plugins import PluginError, require_manager
+
+    if spec is not None and spec != "" and (isinstance(spec, Path) or Path(spec).is_dir()):
+        return load_prompt_set(spec)
+    name = DEFAULT_SET if spec is None or spec == "" else str(spec)
+    reg = require_manager(pm, "resolve_prompt_set").registry("prompt_set")
+    if name in reg:
+        built = reg.get(name)()
+        if not isinstance(built, PromptSet):
+            raise PromptSetError([f"prompt set {name!r} is not a PromptSet (got "
+                                  f"{type(built).__name__}); build it with load_prompt_set"])
+        return built
+    if "/" in name or name.startswith("."):
+        raise PromptSetError([f"{name}: no such folder"])
+    raise PluginError(f"unknown prompt set {name!r}: not a folder, and the registered sets are "
+                      + (", ".join(reg.names()) or "(none)"))
+
+
+def make_renderer(prompt_set: PromptSet | str | Path | None = None,
+                  pm: HrtmlPluginManager | None = None) -> Renderer:
+    """The `render(kind, context) -> messages` function a `Reasoner` takes.
+
+    A `PromptSet` needs nothing else; a name, a folder or None (the default set) is
+    resolved with :func:`resolve_prompt_set`, which needs the plugin manager.
+    """
+    if isinstance(prompt_set, PromptSet):
+        return prompt_set.render
+    return resolve_prompt_set(prompt_set, pm).render  # type: ignore[arg-type]
+
+
 __all__ = [
+    "DEFAULT_SET",
     "TEMPLATE_NAMES",
     "VARIABLES",
     "PromptSet",
@@ -312,5 +363,7 @@ __all__ = [
     "compact_schema",
     "context_variables",
     "load_prompt_set",
+    "make_renderer",
+    "resolve_prompt_set",
     "template_name",
 ]
