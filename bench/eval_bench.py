@@ -34,6 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hrtml_core import evaluation as ev
+from hrtml_core.plugins import HrtmlPluginManager, get_plugin_manager
 
 
 class _Direct(ev._EvalStore):
@@ -43,10 +44,10 @@ class _Direct(ev._EvalStore):
         self.store.record_tick(trial_id, record)
 
 
-def _plan(args: argparse.Namespace) -> list[ev.TrialSpec]:
+def _plan(args: argparse.Namespace, pm: HrtmlPluginManager) -> list[ev.TrialSpec]:
     modes, _ = ev.check_names(args.layouts, args.modes, args.humans, "rules", "greedy-dfs",
-                              skip_missing_modes=True)
-    people = ev.participants(args.participants, args.humans, args.seed)
+                              pm=pm, skip_missing_modes=True)
+    people = ev.participants(args.participants, args.humans, args.seed, pm=pm)
     return ev.plan_trials(args.layouts, modes, people, seed=args.seed, backend="rules",
                           planner="greedy-dfs")
 
@@ -69,8 +70,9 @@ def _one(args: argparse.Namespace, workers: int, context: str, direct: bool,
     try:
         cpu = _cpu_seconds()
         started = time.perf_counter()
-        plan = _plan(args)
-        run = ev.run_eval(plan, db, workers=workers, context=context)
+        pm = get_plugin_manager()
+        plan = _plan(args, pm)
+        run = ev.run_eval(plan, db, pm=pm, workers=workers, context=context)
         total = time.perf_counter() - started
         cpu = _cpu_seconds() - cpu
     finally:

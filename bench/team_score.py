@@ -16,6 +16,7 @@ import time
 
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import load_layout
+from hrtml_core.plugins import get_plugin_manager
 from hrtml_plugins.humans import build_human
 
 
@@ -28,12 +29,13 @@ def main() -> None:
     ap.add_argument("--planner", default="greedy-dfs")
     args = ap.parse_args()
     layout = load_layout(args.layout)
+    pm = get_plugin_manager()
     scores, soups = [], []
     start = time.perf_counter()
     for seed in range(args.seeds):
         session = Session(SessionConfig(layout=args.layout, mode=args.mode, seed=seed,
                                         human=args.human, planner=args.planner),
-                          build_human(args.human, layout, seed))
+                          build_human(args.human, layout, seed, pm=pm), pm=pm)
         summary = session.run()
         scores.append(summary.score)
         soups.append(summary.soups)

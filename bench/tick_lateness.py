@@ -18,6 +18,7 @@ from hrtml_plugins.humans import build_human
 
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import load_layout
+from hrtml_core.plugins import get_plugin_manager
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -32,16 +33,17 @@ def main() -> None:
     ap.add_argument("--layout", default="easy")
     args = ap.parse_args()
     layout = load_layout(args.layout)
+    pm = get_plugin_manager()
     tick_ms = layout.trial.tick_seconds * 1000
     print(f"tick lateness on {args.layout}, wall clock, {args.seconds:g} s trials, "
           f"mode active, tick {tick_ms:g} ms (target p99 < {tick_ms / 10:g} ms)")
     print(f"{'backend':<8} {'ticks':>5} {'calls':>5} {'fallbacks':>9} {'p50 ms':>7} "
           f"{'p99 ms':>7} {'max ms':>7} {'score':>5}")
     for llm in args.llm.split(","):
-        human = build_human("follower", layout, 0)
+        human = build_human("follower", layout, 0, pm=pm)
         session = Session(SessionConfig(layout=args.layout, mode="active", backend=llm,
                                         virtual_clock=False, seconds=args.seconds,
-                                        suggest_every=10.0), human)
+                                        suggest_every=10.0), human, pm=pm)
         summary = session.run()
         late = session.lateness_ms
         print(f"{llm:<8} {len(late):>5} {summary.calls:>5} {summary.fallbacks:>9} "

@@ -25,9 +25,12 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from hashlib import sha256
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hrtml_core.errors import HrtmlError
+
+if TYPE_CHECKING:
+    from hrtml_core.plugins import HrtmlPluginManager
 
 DEFAULT_LAYOUTS: tuple[str, ...] = ("easy", "medium", "hard")
 MODE_ORDER: tuple[str, ...] = ("inactive", "passive", "active", "superactive", "adaptive")
@@ -104,7 +107,8 @@ def derive_seed(*parts: object) -> int:
     return int.from_bytes(sha256(text.encode()).digest()[:4], "big") & 0x7FFFFFFF
 
 
-def participants(n: int, humans: str, seed: int) -> list[Participant]:
+def participants(n: int, humans: str, seed: int, *,
+                 pm: HrtmlPluginManager) -> list[Participant]:
     """The simulated participants: a sampled population (`sim`) or n copies of one model.
 
     Each participant has its own seed, used for the human model and the robot
@@ -119,10 +123,8 @@ def participants(n: int, humans: str, seed: int) -> list[Participant]:
             raise EvalError("the simulated population (hrtml_plugins.humans."
                             f"sample_population) is not available: {error}") from None
         people = sample_population(n, seed)
-        from hrtml_core.plugins import registry
-
         for model in {p.model for p in people}:
-            registry("human_model").get(model)  # fail here, not in every worker
+            pm.registry("human_model").get(model)  # fail here, not in every worker
         return [Participant(id=str(p.id), model=str(p.model),
                             params=dict(p.params) if p.params else None,
                             seed=derive_seed(seed, p.id)) for p in people]
@@ -163,7 +165,7 @@ def plan_trials(layouts: Sequence[str], modes: Sequence[str], people: Sequence[P
 
 
 def check_names(layouts: Sequence[str], modes: Sequence[str], humans: str, backend: str,
-                planner: str, *, skip_missing_modes: bool = False
+                planner: str, *, pm: HrtmlPluginManager, skip_missing_modes: bool = False
                 ) -> tuple[list[str], list[str]]:
     """Fail early, with the known names, on anything the workers could not build.
 
@@ -172,13 +174,12 @@ def check_names(layouts: Sequence[str], modes: Sequence[str], humans: str, backe
     left out instead of being an error.
     """
     from hrtml_core.kitchen.layout_files import load_layout
-    from hrtml_core.plugins import registry
 
     if not layouts:
         raise EvalError("no layouts to evaluate")
     for name in layouts:
         load_layout(name)  # a LayoutError names the file and the problem
-    known = registry("feedback_mode")
+    known = pm.registry("feedback_mode")
     kept, skipped = [], []
     for mode in modes:
         if mode in known:
@@ -192,10 +193,10 @@ def check_names(layouts: Sequence[str], modes: Sequence[str], humans: str, backe
                         f"{', '.join(known.names())})")
     from hrtml_core.reasoning.select import choose
 
-    choose(backend)  # every --llm form (rules, local:PATH, provider/model...) or an error
-    registry("planner").get(planner)
+    choose(backend, pm)  # every --llm form (rules, local:PATH, provider/model...) or an error
+    pm.registry("planner").get(planner)
     if humans != POPULATION_MODEL:
-        registry("human_model").get(humans)
+        pm.registry("human_model").get(humans)
     return kept, skipped
 
 
@@ -273,40 +274,44 @@ def reading_ticks_of(human: Any) -> int:
 
 
 _worker_store: Any = None
+_worker_pm: Any = None
 
 
-def _init_worker(db: str) -> None:
-    """Each worker opens its own connection to the store (WAL; waits for the write lock)."""
-    global _worker_store
+def _init_worker(db: str, pm: HrtmlPluginManager | None = None) -> None:
+    """Each worker opens its own connection to the store (WAL; waits for the write lock)
+    and has its plugin manager: the parent's, inherited through fork, or its own."""
+    global _worker_store, _worker_pm
+    from hrtml_core.plugins import get_plugin_manager
     from hrtml_core.store import Store
 
     _worker_store = Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT)
+    _worker_pm = pm if pm is not None else get_plugin_manager()
 
 
-def build_human(spec: TrialSpec, layout: Any) -> Any:
+def build_human(spec: TrialSpec, layout: Any, pm: HrtmlPluginManager) -> Any:
     """The human source for a trial, from the `human_model` registry."""
-    from hrtml_core.plugins import registry
-
-    factory = registry("human_model").get(spec.human)
+    factory = pm.registry("human_model").get(spec.human)
     return factory(layout, 1 - layout.robot, spec.seed, spec.params)
 
 
-def run_trial(spec: TrialSpec, store: Any | None = None) -> TrialResult:
+def run_trial(spec: TrialSpec, store: Any | None = None,
+              pm: HrtmlPluginManager | None = None) -> TrialResult:
     """Play one trial into the store; an error is returned, not raised (the run goes on)."""
     from hrtml_core.framework.session import Session, SessionConfig
     from hrtml_core.kitchen.layout_files import load_layout
 
     store = store if store is not None else _worker_store
+    pm = pm if pm is not None else _worker_pm
     started = time.perf_counter()
     try:
         layout = load_layout(spec.source or spec.layout)
-        human = build_human(spec, layout)
+        human = build_human(spec, layout, pm)
         config = SessionConfig(layout=spec.source or spec.layout, mode=spec.mode,
                                backend=spec.backend, planner=spec.planner, human=spec.human,
                                participant=spec.participant, seed=spec.seed,
                                seconds=spec.seconds)
         target = _EvalStore(store, spec, human) if store is not None else None
-        session = Session(config, human, store=target, layout=layout)
+        session = Session(config, human, store=target, layout=layout, pm=pm)
         initial = session.mode.current()
         if target is not None and initial != spec.mode:
             target.metrics[INITIAL_MODE] = initial  # an adaptive mode's first sub-mode
@@ -360,7 +365,8 @@ def _jsonable(value: Any) -> Any:
     return json.loads(json.dumps(value))
 
 
-def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, workers: int | None = None,
+def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, pm: HrtmlPluginManager,
+             workers: int | None = None,
              context: str | None = None,
              progress: Callable[[int, int], None] | None = None) -> EvalRun:
     """Play the trials of `plan` that `db` does not have yet; return what happened.
@@ -414,11 +420,11 @@ def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, workers: int | None =
     if pending:
         if workers == 1 or len(pending) == 1:
             with Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT) as store:
-                collect(run_trial(spec, store) for spec in pending)
+                collect(run_trial(spec, store, pm) for spec in pending)
         else:
             ctx = multiprocessing.get_context(run.context)
             with ctx.Pool(min(workers, len(pending)), initializer=_init_worker,
-                          initargs=(db,)) as pool:
+                          initargs=(db, pm if run.context == "fork" else None)) as pool:
                 collect(pool.imap_unordered(run_trial, pending, chunksize=1))
                 pool.close()
                 pool.join()
@@ -471,12 +477,15 @@ SIMULATED_HUMANS = frozenset({"scripted", "greedy", "follower", "sim"})
 """Human names known to be simulated, besides every registered `human_model`."""
 
 
-def simulated_names() -> frozenset[str]:
-    """The human names that mean a simulated partner: built-in ones and registered models."""
-    from hrtml_core.plugins import registry
+def simulated_names(pm: HrtmlPluginManager | None = None) -> frozenset[str]:
+    """The human names that mean a simulated partner: built-in ones and registered models.
+
+    Without `pm` a manager is built for the purpose (report.write_report passes none yet)."""
+    from hrtml_core.plugins import get_plugin_manager
 
     try:
-        return SIMULATED_HUMANS | frozenset(registry("human_model").names())
+        pm = pm if pm is not None else get_plugin_manager()
+        return SIMULATED_HUMANS | frozenset(pm.registry("human_model").names())
     except HrtmlError:
         return SIMULATED_HUMANS
 

@@ -3,7 +3,9 @@
 Built-ins (``DEFAULT_PLUGINS``) are imported and registered directly, exactly like
 third-party plugins, which arrive through the ``hrtml`` entry-point group. A third-party
 plugin that fails to load only produces a :class:`PluginWarning`, so one broken plugin
-cannot take the CLI down. Nothing is built at import time: call :func:`get_plugin_manager`.
+cannot take the CLI down. Nothing is built at import time, and there is no process-wide
+manager: the entry point (``hrtml_core.cli.main``, a test, a script) builds one with
+:func:`get_plugin_manager` and passes it down; registries are ``pm.registry(kind)``.
 """
 
 from __future__ import annotations
@@ -143,6 +145,10 @@ class HrtmlPluginManager(pluggy.PluginManager):
             self._registries[kind] = _build_registry(self, kind)
         return self._registries[kind]
 
+    def all_entries(self) -> list[PluginEntry]:
+        """Every registered entry of every kind, in ``KINDS`` order then by name."""
+        return [entry for kind in KINDS for entry in self.registry(kind).entries()]
+
 
 def get_plugin_manager(load_entry_points: bool = True) -> HrtmlPluginManager:
     """A new manager with the built-ins and (unless told not to) the installed plugins.
@@ -208,16 +214,10 @@ def require_manager(pm: HrtmlPluginManager | None, what: str) -> HrtmlPluginMana
     return pm
 
 
-def registry(kind: str, pm: HrtmlPluginManager | None = None) -> Registry:
-    """The registry of ``kind`` (``"planner"``, ...), built once per plugin manager."""
-    pm = pm if pm is not None else default_plugin_manager()
-    return pm.registry(kind)
-
-
-def all_entries(pm: HrtmlPluginManager | None = None) -> list[PluginEntry]:
-    """Every registered entry of every kind, in ``KINDS`` order then by name."""
-    pm = pm if pm is not None else default_plugin_manager()
-    return [entry for kind in KINDS for entry in registry(kind, pm).entries()]
+def registry(kind: str, pm: HrtmlPluginManager | None) -> Registry:
+    """Deprecated: ``pm.registry(kind)``. Kept, with ``pm`` required, for
+    ``hrtml_core.framework.session`` until it calls the method; ``None`` is a TypeError."""
+    return require_manager(pm, f"registry({kind!r}, pm)").registry(kind)
 
 
 def _build_registry(pm: HrtmlPluginManager, kind: str) -> Registry:
@@ -265,23 +265,6 @@ def _registrar(
         added.append(name)
 
     return register
-
-
-_default_pm: HrtmlPluginManager | None = None
-
-
-def default_plugin_manager() -> HrtmlPluginManager:
-    """The process-wide manager used when none is passed, built on first use."""
-    global _default_pm
-    if _default_pm is None:
-        _default_pm = get_plugin_manager()
-    return _default_pm
-
-
-def reset_default_plugin_manager() -> None:
-    """Forget the process-wide manager (tests, or after installing a plugin)."""
-    global _default_pm
-    _default_pm = None
 
 
 def _default_origin(plugin: object, plugin_name: str) -> str:

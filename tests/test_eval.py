@@ -94,8 +94,8 @@ def test_eval_by_subprocess_table_and_json(tmp_path):
     assert rows[0]["robot_messages_mean"] == 0  # inactive: no language at all
 
 
-def test_order_is_seeded_reproducible_and_differs_between_participants():
-    people = ev.participants(3, "follower", seed=5)
+def test_order_is_seeded_reproducible_and_differs_between_participants(pm):
+    people = ev.participants(3, "follower", seed=5, pm=pm)
     layouts, modes = ev.DEFAULT_LAYOUTS, ("inactive", "passive", "active", "superactive")
     orders = [ev.trial_order(p, layouts, modes, seed=5) for p in people]
     assert orders == [ev.trial_order(p, layouts, modes, seed=5) for p in people]
@@ -110,9 +110,9 @@ def test_order_is_seeded_reproducible_and_differs_between_participants():
     assert len({s.key for s in plan}) == len(plan) == 36
 
 
-def test_stored_order_matches_the_plan(small_eval):
+def test_stored_order_matches_the_plan(small_eval, pm):
     db, _ = small_eval
-    people = ev.participants(2, "sim", seed=0)
+    people = ev.participants(2, "sim", seed=0, pm=pm)
     plan = ev.plan_trials(["easy"], ["passive", "superactive"], people, seed=0, seconds=10)
     with Store(db) as store:
         for spec in plan:
@@ -121,9 +121,9 @@ def test_stored_order_matches_the_plan(small_eval):
             assert trial.participant == spec.participant and trial.seed == spec.seed
 
 
-def test_defaults_skip_unregistered_modes_but_explicit_ones_fail(tmp_path):
+def test_defaults_skip_unregistered_modes_but_explicit_ones_fail(tmp_path, pm):
     kept, skipped = ev.check_names(["easy"], ["passive", "no-such-mode"], "sim", "rules",
-                                   "greedy-dfs", skip_missing_modes=True)
+                                   "greedy-dfs", pm=pm, skip_missing_modes=True)
     assert kept == ["passive"] and skipped == ["no-such-mode"]
     assert "adaptive" in ev.DEFAULT_MODES
     result = runner.invoke(make_app(), [*SMALL, "--modes", "passive,no-such-mode",
@@ -166,9 +166,9 @@ def test_mode_share_and_timeline_from_mode_switches(tmp_path):
     assert row["mode_share"] == {"passive": 0.2, "active": 0.5, "superactive": 0.3}
 
 
-def test_crashed_trials_are_run_again(tmp_path):
+def test_crashed_trials_are_run_again(tmp_path, pm):
     db = tmp_path / "crash.db"
-    people = ev.participants(1, "follower", seed=0)
+    people = ev.participants(1, "follower", seed=0, pm=pm)
     (spec,) = ev.plan_trials(["easy"], ["passive"], people, seconds=5)
     with Store(db) as store:
         dead = store.start_trial(TrialInfo(layout="easy", mode="passive", backend="rules",
@@ -177,7 +177,7 @@ def test_crashed_trials_are_run_again(tmp_path):
                                            seconds=5, ticks_planned=20))
     with Store(db) as store:  # as if its writer had died: another host's pid
         store._conn.execute("UPDATE trials SET writer = 'elsewhere:1:x' WHERE id = ?", (dead,))
-    run = ev.run_eval([spec], db, workers=1)
+    run = ev.run_eval([spec], db, pm=pm, workers=1)
     assert run.crashed_marked == [dead] and run.ran == 1 and run.trial_ids != [dead]
     with Store(db) as store:
         assert [t.status for t in store.trials()] == ["crashed", "finished"]

@@ -23,7 +23,7 @@ from pydantic import ValidationError
 from hrtml_core.framework.humans import HumanSource, HumanView, RobotMessage
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import Kitchen, load_layout
-from hrtml_core.plugins import get_plugin_manager, registry
+from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.store import Store
 
 LAYOUTS = ("easy", "medium", "hard", "cramped_room")
@@ -34,16 +34,17 @@ MODELS = ("greedy", "follower", "sim")
 def trial(model: str, layout: str = "easy", mode: str = "inactive", seed: int = 0,
           params: dict | None = None, store: Store | None = None, human=None):
     lay = load_layout(layout)
-    human = human or build_human(model, lay, seed, params)
+    pm = get_plugin_manager(load_entry_points=False)
+    human = human or build_human(model, lay, seed, params, pm=pm)
     session = Session(SessionConfig(layout=layout, mode=mode, human=model, seed=seed), human,
-                      store=store)
+                      store=store, pm=pm)
     return session, session.run(), human
 
 
 # ---------------------------------------------------------------- plugin --
 
-def test_register_human_models_registers_the_three_models():
-    reg = registry("human_model", get_plugin_manager(load_entry_points=False))
+def test_register_human_models_registers_the_three_models(pm):
+    reg = pm.registry("human_model")
     assert {"greedy", "follower", "sim"} <= set(reg.names())
     lay = load_layout("easy")
     for name in MODELS:
@@ -166,18 +167,19 @@ class TrapViews:
 
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("mode", ["passive", "superactive"])
-def test_no_model_reads_suggested_unless_the_instruction_is_shown(model, mode):
+def test_no_model_reads_suggested_unless_the_instruction_is_shown(model, mode, pm):
     lay = load_layout("easy")
     params = {"skill": 0.7, "compliance": 0.5, "initiative": 0.3} if model == "sim" else None
-    wrapped = TrapViews(build_human(model, lay, 2, params))
+    wrapped = TrapViews(build_human(model, lay, 2, params, pm=pm))
     _, summary, _ = trial(model, "easy", mode, seed=2, human=wrapped)
     assert summary.status == "finished"
     assert (wrapped.shown > 0) == (mode == "superactive")
 
 
-def test_follower_acts_on_suggested_only_when_it_was_shown():
+def test_follower_acts_on_suggested_only_when_it_was_shown(pm):
     lay = load_layout("easy")
-    session = Session(SessionConfig(layout="easy", mode="inactive"), GreedyHuman(lay, 0, 0))
+    session = Session(SessionConfig(layout="easy", mode="inactive"), GreedyHuman(lay, 0, 0),
+                      pm=pm)
     view = session.human_view()
     target = view.graph.ready()[-1]
     follower = FollowerHuman(lay, 1 - lay.robot, 0)
@@ -204,10 +206,10 @@ def test_sim_is_deterministic_per_seed():
     assert first[0] != other[0]
 
 
-def test_reading_robot_messages_costs_ticks():
+def test_reading_robot_messages_costs_ticks(pm):
     lay = load_layout("easy")
     sim = SimHuman(lay, 1 - lay.robot, 0, {"skill": 1.0, "reading_ticks": 3})
-    session = Session(SessionConfig(layout="easy", mode="inactive"), sim)
+    session = Session(SessionConfig(layout="easy", mode="inactive"), sim, pm=pm)
     view = session.human_view()
     sim.hear(RobotMessage(0, "reply", "Okay."))
     assert [sim.act(view) for _ in range(3)] == ["stay"] * 3 and sim.lost_ticks == 3
@@ -268,9 +270,10 @@ def test_every_initiative_phrasing_is_understood_by_the_coordinator(layout):
     assert {p.persona for p in PHRASINGS if p.kind == "preference"} == set(PERSONAS)
 
 
-def test_initiative_requests_wait_for_their_situation():
+def test_initiative_requests_wait_for_their_situation(pm):
     lay = load_layout("cramped_room")
-    view = Session(SessionConfig(layout="cramped_room"), GreedyHuman(lay, 0, 0)).human_view()
+    view = Session(SessionConfig(layout="cramped_room"), GreedyHuman(lay, 0, 0),
+                   pm=pm).human_view()
     assert not WHEN["pot_full"](view) and not WHEN["soup_ready"](view)
     sim = SimHuman(lay, 1 - lay.robot, 0, {"initiative": 1.0})
     said = [sim.initiate(replace(view, tick=t)) for t in range(40)]
@@ -306,11 +309,11 @@ def test_population_spec_is_validated_and_used():
     assert sample_population(0, seed=1) == []
 
 
-def test_a_sampled_participant_plays_a_trial():
+def test_a_sampled_participant_plays_a_trial(pm):
     person = sample_population(3, seed=11)[2]
     assert Participant.model_validate(person.model_dump()) == person
     lay = load_layout("medium")
-    human = person.build(lay, seed=4)
+    human = person.build(lay, seed=4, pm=pm)
     assert isinstance(human, SimHuman) and human.params.skill == person.params["skill"]
     _, summary, _ = trial("sim", "medium", "active", seed=4, human=human)
     assert summary.status == "finished"

@@ -266,7 +266,7 @@ def test_the_base_url_comes_from_the_environment(server, monkeypatch):
 
 
 @needs_litellm
-def test_a_session_with_a_failing_server_falls_back_and_logs_every_call(server, tmp_path):
+def test_a_session_with_a_failing_server_falls_back_and_logs_every_call(server, tmp_path, pm):
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
     from hrtml_core.store import Store
@@ -275,7 +275,7 @@ def test_a_session_with_a_failing_server_falls_back_and_logs_every_call(server, 
     store = Store(tmp_path / "s.db")
     backend = stub_backend(server, timeout=5)
     session = Session(SessionConfig(layout="easy", mode="passive", seconds=5), ScriptedHuman(),
-                      store=store, backend=backend)
+                      store=store, backend=backend, pm=pm)
     summary = session.run()
     assert summary.status == "finished" and summary.calls and summary.fallbacks == summary.calls
     calls = store.backend_calls(summary.trial_id)

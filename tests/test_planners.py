@@ -317,7 +317,7 @@ def test_plans_replay_in_the_kitchen() -> None:
 def test_planners_are_registered_as_plugins() -> None:
     plugins = pytest.importorskip("hrtml_core.plugins")
     pm = plugins.get_plugin_manager(load_entry_points=False)
-    reg = plugins.registry("planner", pm)
+    reg = pm.registry("planner")
     assert {"astar", "greedy-dfs"} <= set(reg.names())
     for name in ("astar", "greedy-dfs"):
         planner = reg.get(name)()

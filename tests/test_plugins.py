@@ -28,7 +28,7 @@ import hrtml_core
 from hrtml_core import cli, plugins
 from hrtml_core.errors import HrtmlError
 from hrtml_core.hookspecs import hookimpl
-from hrtml_core.plugins import PluginError, PluginWarning, get_plugin_manager, registry
+from hrtml_core.plugins import PluginError, PluginWarning, get_plugin_manager
 
 DIST_SRC = Path(__file__).parent / "plugin_dist"
 EXAMPLE_ORIGIN = "hrtml-example-plugin 0.0.1"
@@ -64,7 +64,6 @@ def example_site(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     for name in [m for m in sys.modules if m.split(".")[0] == "hrtml_example_plugin"]:
         del sys.modules[name]
     importlib.invalidate_caches()
-    plugins.reset_default_plugin_manager()
 
 
 @pytest.fixture
@@ -113,14 +112,14 @@ def test_subprocess_plugins_json_survives_broken_plugin(example_site: Path) -> N
 
 
 def test_origin_comes_from_distribution_metadata(pm: plugins.HrtmlPluginManager) -> None:
-    [entry] = [e for e in registry("planner", pm).entries() if e.name == "example-straight"]
+    [entry] = [e for e in pm.registry("planner").entries() if e.name == "example-straight"]
     assert entry.origin == EXAMPLE_ORIGIN
     assert entry.plugin == "example"
     assert pm.origin("hrtml_plugins.planners") == plugins.BUILT_IN
 
 
 def test_example_planner_is_usable_through_registry(pm: plugins.HrtmlPluginManager) -> None:
-    planner = registry("planner", pm).get("example-straight")()
+    planner = pm.registry("planner").get("example-straight")()
     assert planner.name == "example-straight"
     assert planner.plan(None, (1, 1), (0, -1), 0) is None
     assert planner.plan(None, (1, 1), (0, -1), 0, avoid=(2, 1)) is None
@@ -143,8 +142,8 @@ def test_without_entry_points_only_builtins(example_site: Path) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error", PluginWarning)  # nothing third-party is even imported
         pm = get_plugin_manager(load_entry_points=False)
-    assert "example-straight" not in registry("planner", pm)
-    assert {e.origin for e in plugins.all_entries(pm)} <= {plugins.BUILT_IN}
+    assert "example-straight" not in pm.registry("planner")
+    assert {e.origin for e in pm.all_entries()} <= {plugins.BUILT_IN}
 
 
 def test_example_command_via_register_commands(pm: plugins.HrtmlPluginManager) -> None:
@@ -177,7 +176,7 @@ class DuplicatePlanner:
 def test_duplicate_name_names_both_origins(pm: plugins.HrtmlPluginManager) -> None:
     pm.register(DuplicatePlanner(), name="dup", origin="other-dist 9.9")
     with pytest.raises(PluginError) as info:
-        registry("planner", pm)
+        pm.registry("planner")
     msg = str(info.value)
     assert "'example-straight'" in msg and EXAMPLE_ORIGIN in msg and "other-dist 9.9" in msg
     assert isinstance(info.value, HrtmlError)
@@ -200,10 +199,10 @@ def test_main_prints_one_line_and_exits_2(
 
 def test_unknown_name_lists_known_names(pm: plugins.HrtmlPluginManager) -> None:
     with pytest.raises(PluginError, match="unknown planner 'nope'") as info:
-        registry("planner", pm).get("nope")
+        pm.registry("planner").get("nope")
     assert "example-straight" in str(info.value)
     with pytest.raises(PluginError, match="known kinds: feedback_mode, planner"):
-        registry("planners", pm)
+        pm.registry("planners")
 
 
 # --- every kind hook, with in-process plugins ------------------------------------------------
@@ -235,11 +234,11 @@ class EveryKind:
 @pytest.mark.parametrize("kind", list(plugins.KINDS))
 def test_every_kind_hook_fills_its_registry(kind: str) -> None:
     pm = get_plugin_manager(load_entry_points=False)
-    before = registry(kind, pm)
+    before = pm.registry(kind)
     pm.register(EveryKind(), name="every", origin="every-dist 1.0")
-    reg = registry(kind, pm)
+    reg = pm.registry(kind)
     assert reg is not before  # registering a plugin drops the cached registries
-    assert reg is registry(kind, pm)
+    assert reg is pm.registry(kind)
     assert reg.get(f"test-{kind}") is object
     entry = next(e for e in reg.entries() if e.name == f"test-{kind}")
     assert (entry.kind, entry.origin, entry.plugin) == (kind, "every-dist 1.0", "every")
@@ -261,7 +260,7 @@ def test_failing_third_party_hooks_warn_and_are_skipped() -> None:
     pm = get_plugin_manager(load_entry_points=False)
     pm.register(FailingPlugin(), name="failing", origin="failing-dist 0.1")
     with pytest.warns(PluginWarning, match=r"'failing' \(failing-dist 0.1\).*boom"):
-        reg = registry("planner", pm)
+        reg = pm.registry("planner")
     assert "half-registered" not in reg
     app = cli.make_app()
     with pytest.warns(PluginWarning, match="register_commands.*no commands today"):
@@ -278,7 +277,7 @@ def test_bad_registrations_are_errors() -> None:
     pm = get_plugin_manager(load_entry_points=False)
     pm.register(BadName(), name="bad")
     with pytest.raises(PluginError, match="non-empty"):
-        registry("planner", pm)
+        pm.registry("planner")
 
 
 def test_misspelt_hook_in_builtin_is_an_error(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -306,7 +305,7 @@ def test_no_args_shows_help() -> None:
 def test_nothing_is_loaded_at_import_time() -> None:
     code = (
         "import sys, hrtml_core.cli, hrtml_core.plugins as p\n"
-        "assert p._default_pm is None\n"
+        "assert not hasattr(p, 'default_plugin_manager'), 'a process-wide manager'\n"
         "assert 'hrtml_plugins.planners' not in sys.modules, 'built-ins imported at import'\n"
         "heavy = {'llama_cpp', 'litellm', 'fastapi', 'matplotlib'} & set(sys.modules)\n"
         "assert not heavy, heavy\n"
@@ -320,10 +319,49 @@ def test_third_party_feedback_mode_runs_a_session(pm: plugins.HrtmlPluginManager
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
 
-    assert "example-quiet" in registry("feedback_mode", pm).names()
+    assert "example-quiet" in pm.registry("feedback_mode").names()
     human = ScriptedHuman(messages={2: "I will get the onions"})
     session = Session(SessionConfig(layout="easy", mode="example-quiet", seconds=10), human,
                       pm=pm)
     summary = session.run()
     assert summary.status == "finished" and summary.ticks == 40
     assert [m.kind for m in human.heard] == ["reply"]  # it answered, and said nothing else
+
+
+# --- one plugin manager per process ----------------------------------------------------------
+
+def test_chat_builds_one_manager_and_loads_entry_points_once(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+) -> None:
+    built: list[plugins.HrtmlPluginManager] = []
+    loaded: list[plugins.HrtmlPluginManager] = []
+    real_init, real_load = plugins.HrtmlPluginManager.__init__, plugins._load_entry_points
+
+    def counting_init(self: plugins.HrtmlPluginManager) -> None:
+        built.append(self)
+        real_init(self)
+
+    def counting_load(pm: plugins.HrtmlPluginManager) -> None:
+        loaded.append(pm)
+        real_load(pm)
+
+    monkeypatch.setattr(plugins.HrtmlPluginManager, "__init__", counting_init)
+    monkeypatch.setattr(plugins, "_load_entry_points", counting_load)
+    monkeypatch.setattr(cli, "app", cli.make_app())
+    with pytest.raises(SystemExit) as info:
+        cli.main(["chat", "--message", "I will get the onions", "--json"])
+    assert info.value.code == 0
+    assert "reply" in json.loads(capsys.readouterr().out)
+    assert len(built) == 1 and loaded == built
+
+
+def test_there_is_no_process_wide_manager() -> None:
+    assert not hasattr(plugins, "default_plugin_manager")
+    assert not hasattr(plugins, "reset_default_plugin_manager")
+    with pytest.raises(TypeError, match="needs the plugin manager"):
+        plugins.registry("planner", None)
+    from hrtml_core.framework.humans import ScriptedHuman
+    from hrtml_core.framework.session import Session, SessionConfig
+
+    with pytest.raises(TypeError, match="needs the plugin manager"):
+        Session(SessionConfig(), ScriptedHuman())

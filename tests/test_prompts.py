@@ -16,7 +16,7 @@ from hrtml_core import cli
 from hrtml_core.framework.humans import ScriptedHuman
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.hookspecs import Register, hookimpl
-from hrtml_core.plugins import PluginError, get_plugin_manager, registry
+from hrtml_core.plugins import PluginError, get_plugin_manager
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.context import build_context
 from hrtml_core.reasoning.prompts import (
@@ -46,9 +46,8 @@ def copy_default(tmp_path: Path) -> Path:
 
 # --- the default set ------------------------------------------------------------------------
 
-def test_default_set_is_registered_and_complete() -> None:
-    pm = get_plugin_manager(load_entry_points=False)
-    assert "default" in registry("prompt_set", pm)
+def test_default_set_is_registered_and_complete(pm) -> None:
+    assert "default" in pm.registry("prompt_set")
     ps = resolve_prompt_set("default", pm)
     assert isinstance(ps, PromptSet) and sorted(ps.templates) == sorted(TEMPLATE_NAMES)
     assert ps is default_prompt_set() and resolve_prompt_set(None, pm) is ps
@@ -182,7 +181,7 @@ def marked_set(tmp_path: Path) -> Path:
     return d
 
 
-def test_session_uses_the_prompt_folder(tmp_path: Path) -> None:
+def test_session_uses_the_prompt_folder(tmp_path: Path, pm) -> None:
     d = marked_set(tmp_path)
     seen: list[str] = []
 
@@ -195,7 +194,7 @@ def test_session_uses_the_prompt_folder(tmp_path: Path) -> None:
             return super().complete(request)
 
     # building the session asks for the first graph, rendered from the folder's prompts
-    Session(SessionConfig(layout="easy", prompts=str(d)), ScriptedHuman(), backend=Spy())
+    Session(SessionConfig(layout="easy", prompts=str(d)), ScriptedHuman(), backend=Spy(), pm=pm)
     assert seen and "MARKER-7" in seen[0]
 
 
@@ -239,7 +238,7 @@ class ThirdPartySet:
 def test_third_party_prompt_set_is_used_by_name(tmp_path: Path) -> None:
     pm = get_plugin_manager(load_entry_points=False)
     pm.register(ThirdPartySet(marked_set(tmp_path)), name="terse-plugin", origin="terse 1.0")
-    assert registry("prompt_set", pm).names() == ["default", "terse"]
+    assert pm.registry("prompt_set").names() == ["default", "terse"]
     ps = resolve_prompt_set("terse", pm)
     assert ps.name == "terse"
     context = build_context(RequestKind.ASSIGN, sample_situation(RequestKind.ASSIGN))

@@ -13,6 +13,7 @@ from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.graph import SubtaskGraph, standard_subtasks
 from hrtml_core.kitchen import Kitchen, load_layout
 from hrtml_core.planning.costs import cost_table
+from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import RequestKind, Situation
 from hrtml_core.store import Store
@@ -23,7 +24,7 @@ def play(db, backend=None):
                                        90: "can you bring the dishes"})
     store = Store(db)
     session = Session(SessionConfig(layout="easy", mode="passive"), human, store=store,
-                      backend=backend)
+                      backend=backend, pm=get_plugin_manager(load_entry_points=False))
     summary = session.run()
     return session, summary, store
 

@@ -12,6 +12,7 @@ from typer.testing import CliRunner
 
 from hrtml_core import evaluation as ev
 from hrtml_core.cli import make_app
+from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.report import ReportError, write_report
 from hrtml_core.store import MessageRow, ModeSwitchRow, Store, TickRecord, TrialInfo
 
@@ -23,9 +24,10 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 def eval_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The tests' small eval (easy, passive and superactive, 2 sim participants, 10 s)."""
     db = tmp_path_factory.mktemp("report") / "eval.db"
-    people = ev.participants(2, "sim", seed=0)
+    pm = get_plugin_manager(load_entry_points=False)
+    people = ev.participants(2, "sim", seed=0, pm=pm)
     plan = ev.plan_trials(["easy"], ["passive", "superactive"], people, seconds=10)
-    run = ev.run_eval(plan, db, workers=2)
+    run = ev.run_eval(plan, db, pm=pm, workers=2)
     assert run.ran == 4 and not run.failed
     return db
 

@@ -15,6 +15,7 @@ from helpers import Follower
 from hrtml_core.framework.humans import ScriptedHuman
 from hrtml_core.framework.session import Session, SessionConfig
 from hrtml_core.kitchen import EventKind, load_layout
+from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.store import Store
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -22,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def run(layout="easy", mode="passive", human=None, store=None, **kw):
     session = Session(SessionConfig(layout=layout, mode=mode, **kw),
-                      human or Follower(layout), store=store)
+                      human or Follower(layout), store=store,
+                      pm=get_plugin_manager(load_entry_points=False))
     return session, session.run()
 
 
@@ -41,7 +43,7 @@ def test_scripted_human_and_robot_serve_correct_soups_on_easy(tmp_path):
     assert store.revisions(summary.trial_id)[0].reason == "initial graph"
 
 
-def test_handoff_message_changes_what_the_robot_does_next(tmp_path):
+def test_handoff_message_changes_what_the_robot_does_next(tmp_path, pm):
     lay = load_layout("easy")
     counter = next(p for p in lay.positions if p.tile.value == "X"
                    and any(lay.is_free((p.x + dx, p.y + dy))
@@ -49,7 +51,7 @@ def test_handoff_message_changes_what_the_robot_does_next(tmp_path):
     message = f"you put the onions on counter {counter.id} and I take them to the pot"
     human = ScriptedHuman(messages={0: message})
     store = Store(tmp_path / "h.db")
-    session = Session(SessionConfig(layout="easy", mode="passive"), human, store=store)
+    session = Session(SessionConfig(layout="easy", mode="passive"), human, store=store, pm=pm)
     for _ in range(60):
         session.tick()
     graph = session.coordinator.graph
@@ -64,9 +66,9 @@ def test_handoff_message_changes_what_the_robot_does_next(tmp_path):
     assert msgs[0].sender == "human" and msgs[1].sender == "robot"
 
 
-def test_unclear_message_pauses_until_answered():
+def test_unclear_message_pauses_until_answered(pm):
     human = ScriptedHuman(messages={3: "hmm"}, answers=[])
-    session = Session(SessionConfig(layout="easy", mode="passive"), human)
+    session = Session(SessionConfig(layout="easy", mode="passive"), human, pm=pm)
     for _ in range(3):
         session.tick()
     session.tick()
@@ -96,11 +98,13 @@ def test_a_killed_trial_keeps_every_tick_up_to_the_kill(tmp_path):
         import sys
         from hrtml_core.framework.humans import ScriptedHuman
         from hrtml_core.framework.session import Session, SessionConfig
+        from hrtml_core.plugins import get_plugin_manager
         from hrtml_core.store import Store
         store = Store({str(db)!r})
         s = Session(SessionConfig(layout="cramped_room", mode="passive"), ScriptedHuman(),
-                    store=store, on_tick=lambda s: (print(s.state.timestep - 1, flush=True),
-                                                    __import__("time").sleep(0.01)))
+                    store=store, pm=get_plugin_manager(),
+                    on_tick=lambda s: (print(s.state.timestep - 1, flush=True),
+                                       __import__("time").sleep(0.01)))
         s.run()
     """)
     proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True,

@@ -8,6 +8,8 @@ from typing import Annotated, Any
 
 import typer
 
+from hrtml_core.cli.common import LayoutOpt, plugin_manager
+
 
 def _exchange(session: Any, text: str) -> dict[str, Any]:
     """Send one message through a live session's Coordinator; report what changed."""
@@ -24,8 +26,8 @@ def _exchange(session: Any, text: str) -> dict[str, Any]:
 
 
 def chat_command(
-    layout: Annotated[str, typer.Option("--layout", "-l", help="A built-in name or a file.")]
-    = "easy",
+    ctx: typer.Context,
+    layout: LayoutOpt = "easy",
     llm: Annotated[str, typer.Option("--llm", help="Reasoning backend.")] = "rules",
     message: Annotated[list[str] | None, typer.Option(
         "--message", "-m", help="Send this message (repeat for a conversation) and exit.")]
@@ -41,13 +43,14 @@ def chat_command(
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
 
+    pm = plugin_manager(ctx)
     if llm == "auto":
         from hrtml_core.reasoning.select import describe_choice
 
-        typer.echo(f"backend: {describe_choice(llm)}", err=True)
+        typer.echo(f"backend: {describe_choice(llm, pm)}", err=True)
 
     session = Session(SessionConfig(layout=layout, mode="passive", backend=llm),
-                      ScriptedHuman())
+                      ScriptedHuman(), pm=pm)
 
     def show(result: dict[str, Any]) -> None:
         if as_json:

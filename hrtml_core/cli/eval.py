@@ -14,6 +14,8 @@ from typing import Annotated, Any
 
 import typer
 
+from hrtml_core.cli.common import plugin_manager
+
 
 def _fail(error: Exception) -> typer.Exit:
     typer.echo(f"error: {error}", err=True)
@@ -27,6 +29,7 @@ def _names(text: str | None, default: tuple[str, ...]) -> list[str]:
 
 
 def eval_command(
+    ctx: typer.Context,
     layouts: Annotated[str | None, typer.Option(
         "--layouts", help="Comma-separated layouts. (default: easy,medium,hard)")] = None,
     modes: Annotated[str | None, typer.Option(
@@ -68,24 +71,25 @@ def eval_command(
     if seconds is not None and seconds <= 0:
         raise _fail(ev.EvalError(f"--seconds must be positive, not {seconds:g}"))
     try:
+        pm = plugin_manager(ctx)
         layout_names = _names(layouts, ev.DEFAULT_LAYOUTS)
         mode_names, skipped = ev.check_names(layout_names, _names(modes, ev.DEFAULT_MODES),
-                                             humans, llm, planner,
+                                             humans, llm, planner, pm=pm,
                                              skip_missing_modes=modes is None)
         for mode in skipped:
             typer.echo(f"warning: feedback mode {mode!r} is not registered: skipped", err=True)
         if llm == "auto":  # resolved once, so the stored settings name the real backend
             from hrtml_core.reasoning.select import choose
 
-            choice = choose(llm)
+            choice = choose(llm, pm)
             typer.echo(f"backend: {choice.describe()}", err=True)
             llm = choice.name if choice.arg is None else f"{choice.name}:{choice.arg}"
-        people = ev.participants(participants, humans, seed)
+        people = ev.participants(participants, humans, seed, pm=pm)
         plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
                               backend=llm, planner=planner)
         with _progress(quiet) as progress:
-            run = ev.run_eval(plan, db, workers=workers, progress=progress)
-        metrics = ev.trial_metrics(db, run.trial_ids)
+            run = ev.run_eval(plan, db, pm=pm, workers=workers, progress=progress)
+        metrics = ev.trial_metrics(db, run.trial_ids, simulated=ev.simulated_names(pm))
     except HrtmlError as error:
         raise _fail(error) from None
     rows = ev.summarize(metrics)

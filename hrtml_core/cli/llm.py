@@ -41,7 +41,6 @@ def llm_check(
     fallback, exactly as in a session. Exits with status 0 only when every kind got a
     valid answer from the backend itself, without falling back.
     """
-    from hrtml_core.plugins import registry
     from hrtml_core.reasoning.caller import Reasoner
     from hrtml_core.reasoning.prompts import make_renderer, resolve_prompt_set
     from hrtml_core.reasoning.requests import RequestKind
@@ -52,7 +51,7 @@ def llm_check(
     choice = choose(llm, pm)
     backend = resolve_backend(llm, pm)
     prompt_set = resolve_prompt_set(prompts, pm)
-    rules = registry("llm_backend", pm).get("rules")()
+    rules = pm.registry("llm_backend").get("rules")()
     reasoner = Reasoner(backend, fallback=rules, render=make_renderer(prompt_set))
     if not as_json:
         typer.echo(f"backend {choice.describe()}; prompts {prompt_set.name}; layout {layout}")

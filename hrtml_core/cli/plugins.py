@@ -17,9 +17,9 @@ def plugins_command(
     ] = False,
 ) -> None:
     """List every registered plugin: its kind, name and origin (built-in or distribution)."""
-    from hrtml_core.plugins import BUILT_IN, all_entries
+    from hrtml_core.plugins import BUILT_IN
 
-    entries = all_entries(plugin_manager(ctx))
+    entries = plugin_manager(ctx).all_entries()
     if as_json:
         rows = [{"kind": e.kind, "name": e.name, "origin": e.origin} for e in entries]
         typer.echo(json.dumps(rows, indent=2))

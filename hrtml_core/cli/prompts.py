@@ -20,10 +20,9 @@ prompts_app = typer.Typer(help="Prompt sets: list them, check a folder, show a r
 @prompts_app.command("list")
 def prompts_list(ctx: typer.Context) -> None:
     """List the registered prompt sets and the templates a set must have."""
-    from hrtml_core.plugins import registry
     from hrtml_core.reasoning.prompts import TEMPLATE_NAMES
 
-    for entry in registry("prompt_set", plugin_manager(ctx)).entries():
+    for entry in plugin_manager(ctx).registry("prompt_set").entries():
         typer.echo(f"{entry.name}  ({entry.origin})")
     typer.echo("templates: " + ", ".join(TEMPLATE_NAMES))
 

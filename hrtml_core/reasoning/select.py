@@ -88,9 +88,9 @@ def configured_llm() -> tuple[str, str] | None:
 
 
 def _registry(pm: HrtmlPluginManager | None) -> Any:
-    from hrtml_core.plugins import registry
+    from hrtml_core.plugins import require_manager
 
-    return registry("llm_backend", pm)
+    return require_manager(pm, "choosing a --llm backend").registry("llm_backend")
 
 
 def _local_available(pm: HrtmlPluginManager | None) -> bool:
@@ -174,10 +174,9 @@ def renderer_for(prompts: str | None, backend: Any,
     one for every backend that reads messages (none for the in-process rules backend)."""
     if prompts is None and getattr(backend, "inline", False):
         return None
-    from hrtml_core.plugins import default_plugin_manager
     from hrtml_core.reasoning.prompts import resolve_prompt_set
 
-    return resolve_prompt_set(prompts, pm or default_plugin_manager()).render
+    return resolve_prompt_set(prompts, pm).render  # type: ignore[arg-type]
 
 
 __all__ = [

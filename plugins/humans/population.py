@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from hrtml_core.framework.humans import HumanSource
 from hrtml_core.kitchen.layout import Layout
-from hrtml_core.plugins import HrtmlPluginManager, registry
+from hrtml_core.plugins import HrtmlPluginManager
 
 
 class Participant(BaseModel):
@@ -24,8 +24,8 @@ class Participant(BaseModel):
     model: str = "sim"
     params: dict[str, Any] = Field(default_factory=dict)
 
-    def build(self, layout: Layout, seed: int = 0, chef: int | None = None,
-              pm: HrtmlPluginManager | None = None) -> HumanSource:
+    def build(self, layout: Layout, seed: int = 0, chef: int | None = None, *,
+              pm: HrtmlPluginManager) -> HumanSource:
         """This participant as a human source for one trial on `layout`."""
         return build_human(self.model, layout, seed, self.params, chef=chef, pm=pm)
 
@@ -80,8 +80,8 @@ def sample_population(n: int, seed: int, spec: PopulationSpec | None = None
 
 
 def build_human(model: str, layout: Layout, seed: int = 0,
-                params: dict[str, Any] | None = None, chef: int | None = None,
-                pm: HrtmlPluginManager | None = None) -> HumanSource:
+                params: dict[str, Any] | None = None, chef: int | None = None, *,
+                pm: HrtmlPluginManager) -> HumanSource:
     """A registered human model by name; `chef` defaults to the chef the robot is not."""
-    factory = registry("human_model", pm).get(model)
+    factory = pm.registry("human_model").get(model)
     return factory(layout, 1 - layout.robot if chef is None else chef, seed, params)

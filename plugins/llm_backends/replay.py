@@ -7,7 +7,7 @@ re-analysed (another feedback mode's wording, a changed report) without the
 model, and tests that involve a model's answers are deterministic.
 
     backend = ReplayBackend("runs/study.db", trial_id=12)   # or the latest trial
-    Session(SessionConfig(layout="easy"), human, backend=backend).run()
+    Session(SessionConfig(layout="easy"), human, backend=backend, pm=pm).run()
 
 When a kind has no recorded answer left (the re-run went somewhere the
 original did not), `complete` raises `ReplayExhausted`; the Reasoner logs that
