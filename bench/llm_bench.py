@@ -39,7 +39,7 @@ from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.prompts import make_renderer
 from hrtml_core.reasoning.requests import RequestKind
 from hrtml_core.reasoning.samples import sample_situation
-from hrtml_core.reasoning.select import describe_choice, resolve_backend
+from hrtml_core.reasoning.select import choose, resolve_backend
 
 LAYOUTS = "easy,medium,hard,cramped_room,counter_circuit"
 
@@ -53,7 +53,8 @@ def percentile(values: list[float], q: float) -> float:
 
 def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind]) -> dict:
     pm = get_plugin_manager()
-    backend = resolve_backend(llm, pm)
+    choice = choose(llm, pm)
+    backend = resolve_backend(choice, pm)
     load_s = 0.0
     if hasattr(backend, "model"):  # load the model outside the timings
         t = time.perf_counter()
@@ -92,7 +93,7 @@ def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind]) -> dict:
             })
     finally:
         reasoner.close()
-    return {"backend": describe_choice(llm, pm), "load_s": round(load_s, 2), "rows": rows}
+    return {"backend": choice.describe(), "load_s": round(load_s, 2), "rows": rows}
 
 
 def main() -> None:

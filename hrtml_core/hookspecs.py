@@ -9,7 +9,7 @@ The reference, with the protocols the registered objects follow, is ``docs/hooks
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import pluggy
 
@@ -19,8 +19,10 @@ if TYPE_CHECKING:  # typer is only needed for the annotation; plugins import it 
 hookspec = pluggy.HookspecMarker("hrtml")
 hookimpl = pluggy.HookimplMarker("hrtml")
 
-Register = Callable[[str, Callable[..., Any]], None]
-"""``register(name, factory)``: ``factory`` is a class or callable that builds the thing."""
+Register = Callable[..., None]
+"""``register(name, factory, **options)``: ``factory`` is a class or callable that builds the
+thing. Only ``register_llm_backends`` takes options: the ``--llm`` values the backend owns
+(``hrtml_core.reasoning.backend.BackendClaims``)."""
 
 
 @hookspec
@@ -47,6 +49,8 @@ def register_llm_backends(register: Register) -> None:
 
     Backends are plugins so heavy or optional libraries (llama_cpp, litellm) are imported only
     by the backend that needs them, and a missing extra fails only when that backend is used.
+    ``register(name, factory, prefixes=..., aliases=..., matches=..., ...)`` also says which
+    ``--llm`` values build the backend (the fields of ``BackendClaims``).
     """
 
 

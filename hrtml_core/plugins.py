@@ -13,8 +13,8 @@ from __future__ import annotations
 import importlib
 import importlib.metadata
 import warnings
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import pluggy
@@ -43,6 +43,10 @@ KINDS: dict[str, str] = {
 }
 """Registry kind -> the hook that fills it."""
 
+KINDS_WITH_OPTIONS: frozenset[str] = frozenset({"llm_backend"})
+"""Kinds whose ``register(name, factory, **options)`` takes keyword options, kept on the entry
+for the layer that reads them (llm_backend: ``hrtml_core.reasoning.backend.BackendClaims``)."""
+
 
 class PluginError(HrtmlError):
     """A plugin problem the user must fix: a duplicate name, an unknown name or kind."""
@@ -63,6 +67,13 @@ class PluginEntry:
     factory: Callable[..., Any]
     plugin: str = ""
     """The pluggy name of the plugin that registered it (module or entry-point name)."""
+    options: Mapping[str, Any] = field(default_factory=dict, hash=False)
+    """The keyword options of its ``register`` call (only kinds in ``KINDS_WITH_OPTIONS``)."""
+
+    @property
+    def who(self) -> str:
+        """Who registered it, for messages: ``<origin> (plugin '<name>')``."""
+        return f"{self.origin} (plugin {self.plugin!r})" if self.plugin else self.origin
 
 
 class Registry:
@@ -77,8 +88,8 @@ class Registry:
         old = self._entries.get(entry.name)
         if old is not None:
             raise PluginError(
-                f"{self.kind} {entry.name!r} is registered twice: by {_who(old)} "
-                f"and by {_who(entry)}"
+                f"{self.kind} {entry.name!r} is registered twice: by {old.who} "
+                f"and by {entry.who}"
             )
         self._entries[entry.name] = entry
 
@@ -97,6 +108,10 @@ class Registry:
     def entries(self) -> list[PluginEntry]:
         """Registered entries, sorted by name."""
         return [self._entries[n] for n in self.names()]
+
+    def in_registration_order(self) -> list[PluginEntry]:
+        """Registered entries as they were registered: built-ins first, in their order."""
+        return list(self._entries.values())
 
     def __contains__(self, name: object) -> bool:
         return name in self._entries
@@ -251,9 +266,9 @@ def _build_registry(pm: HrtmlPluginManager, kind: str) -> Registry:
 def _registrar(
     reg: Registry, origin: str, plugin: str, added: list[str]
 ) -> hookspecs.Register:
-    """The ``register(name, factory)`` handed to one plugin's hook implementation."""
+    """The ``register(name, factory, **options)`` handed to one plugin's hook implementation."""
 
-    def register(name: str, factory: Callable[..., Any]) -> None:
+    def register(name: str, factory: Callable[..., Any], **options: Any) -> None:
         who = f"{origin} (plugin {plugin!r})"
         if not isinstance(name, str) or not name:
             raise PluginError(f"{reg.kind} names must be non-empty strings: got {name!r} "
@@ -261,7 +276,10 @@ def _registrar(
         if not callable(factory):
             raise PluginError(f"{reg.kind} {name!r} from {who}: the factory must be a class "
                               f"or callable, got {factory!r}")
-        reg.add(PluginEntry(reg.kind, name, origin, factory, plugin))
+        if options and reg.kind not in KINDS_WITH_OPTIONS:
+            raise PluginError(f"{reg.kind} {name!r} from {who}: register() takes no options "
+                              f"for this kind, got {', '.join(sorted(options))}")
+        reg.add(PluginEntry(reg.kind, name, origin, factory, plugin, dict(options)))
         added.append(name)
 
     return register
@@ -272,10 +290,6 @@ def _default_origin(plugin: object, plugin_name: str) -> str:
         return BUILT_IN
     module = getattr(plugin, "__name__", None) or type(plugin).__module__
     return str(module)
-
-
-def _who(entry: PluginEntry) -> str:
-    return f"{entry.origin} (plugin {entry.plugin!r})" if entry.plugin else entry.origin
 
 
 def _warn(message: str) -> None:

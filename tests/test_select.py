@@ -6,7 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from hrtml_core.plugins import HrtmlPluginManager
+from hrtml_core.hookspecs import Register, hookimpl
+from hrtml_core.plugins import HrtmlPluginManager, PluginError
+from hrtml_core.reasoning.backend import CLAIM_NAMES, Backend, BackendClaims, ReasoningBackend
 from hrtml_core.reasoning.select import BackendSpecError, choose, resolve_backend
 
 BUNDLED = "llama.cpp, bundled SmolLM2-135M-Instruct"
@@ -51,8 +53,8 @@ def test_every_form(pm: HrtmlPluginManager, spec: str, name: str, arg: str | Non
 
 
 @pytest.mark.parametrize(("spec", "message"), [
-    ("local:", "local: give a model file after the colon (local:/path/model.gguf), "
-               "or plain 'local'"),
+    ("local:", ("local: give a model file after the colon (local:/path/model.gguf), "
+                "or plain 'local'")),
     ("replay", "replay needs the trial database: replay:PATH.db"),
     ("replay:", "replay needs the trial database: replay:PATH.db"),
     ("nope", UNKNOWN),
@@ -110,3 +112,108 @@ def test_resolve_backend_builds_and_records_the_choice(pm: HrtmlPluginManager) -
     backend = resolve_backend("rules", pm)
     assert backend.name == "rules" and backend.inline
     assert backend.choice.name == "rules"
+
+
+# --- the table backends fill ----------------------------------------------------------------
+
+class MyBackend(Backend):
+    name = "mine"
+    inline = True
+
+    def __init__(self, where: str = "default") -> None:
+        self.where = where
+
+
+class ThirdParty:
+    """Owns mine and mine:ARG (even with a '/' in it, which litellm would otherwise take)."""
+
+    @hookimpl
+    def register_llm_backends(self, register: Register) -> None:
+        register("mine", MyBackend, prefixes=("mine", "mb"), arg="optional",
+                 aliases={"mine-fast": "fast"}, describe=lambda where: f"mine at {where}",
+                 forms=("mine[:WHERE]",))
+
+
+def test_a_third_party_backend_owns_its_prefix(pm: HrtmlPluginManager) -> None:
+    pm.register(ThirdParty(), name="mine-plugin", origin="mine-dist 1.0")
+    choice = choose("mine:/srv/model", pm)
+    assert (choice.name, choice.arg, choice.reason) == ("mine", "/srv/model", "mine at /srv/model")
+    assert (choose("mb", pm).name, choose("mb", pm).arg) == ("mine", None)
+    assert (choose("mine-fast", pm).arg, choose("mine-fast", pm).value) == ("fast", "mine:fast")
+    backend = resolve_backend(choose("mine:/srv/model", pm), pm)  # a Choice: not parsed again
+    assert isinstance(backend, MyBackend) and backend.where == "/srv/model"
+    assert choose("openai/gpt-4o", pm).name == "litellm"  # the others are unchanged
+    with pytest.raises(BackendSpecError, match=r"accepted forms: .*mine\[:WHERE\]; NAME"):
+        choose("nope", pm)
+
+
+class Clash:
+    @hookimpl
+    def register_llm_backends(self, register: Register) -> None:
+        register("other-local", MyBackend, prefixes=("local",))
+
+
+def test_a_prefix_claimed_twice_names_both(pm: HrtmlPluginManager) -> None:
+    pm.register(Clash(), name="clash", origin="clash-dist 2.0")
+    with pytest.raises(PluginError, match=r"'local' is claimed twice.*built-in.*clash-dist 2.0"):
+        choose("rules", pm)
+
+
+def test_bad_claims_are_plugin_errors(pm: HrtmlPluginManager) -> None:
+    class Typo:
+        @hookimpl
+        def register_llm_backends(self, register: Register) -> None:
+            register("typo", MyBackend, prefix=("typo",))
+
+    pm.register(Typo(), name="typo", origin="typo-dist 0.1")
+    with pytest.raises(PluginError, match=r"'typo' from typo-dist 0.1.*prefix"):
+        choose("rules", pm)
+
+
+def test_only_backends_take_register_options(pm: HrtmlPluginManager) -> None:
+    class Planner:
+        @hookimpl
+        def register_planners(self, register: Register) -> None:
+            register("p", object, prefixes=("p",))
+
+    pm.register(Planner(), name="p")
+    with pytest.raises(PluginError, match="takes no options"):
+        pm.registry("planner")
+
+
+@pytest.mark.parametrize(("spec", "message"), [
+    ("litellm", "litellm needs a model: litellm:MODEL or PROVIDER/MODEL"),
+    ("rules:x", "rules takes no argument: plain 'rules'"),
+])
+def test_arguments_a_backend_refuses(pm: HrtmlPluginManager, spec: str, message: str) -> None:
+    with pytest.raises(BackendSpecError) as info:
+        choose(spec, pm)
+    assert str(info.value) == message
+
+
+def test_choice_value_names_the_choice_again(pm, no_config, monkeypatch) -> None:
+    monkeypatch.setenv("HRTML_LLM", "openai/gpt-4o")
+    auto = choose("auto", pm)
+    assert auto.value == "litellm:openai/gpt-4o"
+    again = choose(auto.value, pm)
+    assert (again.name, again.arg) == (auto.name, auto.arg)
+
+
+def test_built_in_backends_follow_the_protocol(pm: HrtmlPluginManager) -> None:
+    rules = resolve_backend("rules", pm)
+    assert isinstance(rules, ReasoningBackend)
+    rules.check_ready()
+    rules.close()
+    from hrtml_plugins.llm_backends.litellm_backend import LitellmBackend
+    from hrtml_plugins.llm_backends.local import LocalBackend
+    from hrtml_plugins.llm_backends.replay import ReplayBackend
+
+    assert all(issubclass(cls, Backend) for cls in (LitellmBackend, LocalBackend, ReplayBackend))
+
+
+def test_every_register_keyword_is_a_claim() -> None:
+    import dataclasses
+
+    assert CLAIM_NAMES == tuple(f.name for f in dataclasses.fields(BackendClaims))
+    with pytest.raises(TypeError, match="non-empty strings"):
+        BackendClaims(prefixes="local")  # a string, not a tuple of them

@@ -42,15 +42,15 @@ def chat_command(
     """
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
+    from hrtml_core.reasoning.select import AUTO, choose, resolve_backend
 
     pm = plugin_manager(ctx)
-    if llm == "auto":
-        from hrtml_core.reasoning.select import describe_choice
+    choice = choose(llm, pm)  # resolved once; the session gets the backend built from it
+    if choice.spec == AUTO:
+        typer.echo(f"backend: {choice.describe()}", err=True)
 
-        typer.echo(f"backend: {describe_choice(llm, pm)}", err=True)
-
-    session = Session(SessionConfig(layout=layout, mode="passive", backend=llm),
-                      ScriptedHuman(), pm=pm)
+    session = Session(SessionConfig(layout=layout, mode="passive", backend=choice.value),
+                      ScriptedHuman(), pm=pm, backend=resolve_backend(choice, pm))
 
     def show(result: dict[str, Any]) -> None:
         if as_json:

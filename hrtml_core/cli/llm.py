@@ -49,7 +49,7 @@ def llm_check(
 
     pm = plugin_manager(ctx)
     choice = choose(llm, pm)
-    backend = resolve_backend(llm, pm)
+    backend = resolve_backend(choice, pm)
     prompt_set = resolve_prompt_set(prompts, pm)
     rules = pm.registry("llm_backend").get("rules")()
     reasoner = Reasoner(backend, fallback=rules, render=make_renderer(prompt_set))

@@ -332,8 +332,8 @@ def resolve_prompt_set(spec: str | Path | None, pm: HrtmlPluginManager) -> Promp
     if name in reg:
         built = reg.get(name)()
         if not isinstance(built, PromptSet):
-            raise PromptSetError([f"prompt set {name!r} is not a PromptSet (got "
-                                  f"{type(built).__name__}); build it with load_prompt_set"])
+            raise PromptSetError([(f"prompt set {name!r} is not a PromptSet (got "
+                                   f"{type(built).__name__}); build it with load_prompt_set")])
         return built
     if "/" in name or name.startswith("."):
         raise PromptSetError([f"{name}: no such folder"])

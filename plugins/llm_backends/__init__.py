@@ -2,7 +2,8 @@
 
 Each factory imports its module only when the backend is built, so a missing extra
 (llama-cpp-python, litellm) or module fails only for the backend that needs it, with a
-message naming what to install.
+message naming what to install. Each registration also claims its ``--llm`` values
+(``hrtml_core.reasoning.backend.BackendClaims``; see docs/llm.md).
 """
 
 from __future__ import annotations
@@ -26,7 +27,13 @@ def _local_available() -> bool:
     return local_available()
 
 
-_local.available = _local_available  # type: ignore[attr-defined]  # read by --llm auto
+def _local_reason(path: str | None) -> str:
+    return "llama.cpp, " + ("GGUF file" if path else "bundled SmolLM2-135M-Instruct")
+
+
+def _is_model_string(value: str) -> bool:
+    """litellm's model strings: ``provider/model`` (``openai/gpt-4o``, ``ollama/llama3.1``)."""
+    return "/" in value
 
 
 def _litellm(*args: Any, **kwargs: Any) -> Any:
@@ -54,9 +61,18 @@ def _replay(*args: Any, **kwargs: Any) -> Any:
 
 @hookimpl
 def register_llm_backends(register: Register) -> None:
-    from hrtml_plugins.llm_backends.rules.backend import RulesBackend  # light: no model
+    from hrtml_plugins.llm_backends.rules_registered import Rules  # light: no model
 
-    register("rules", RulesBackend)
-    register("local", _local)
-    register("litellm", _litellm)
-    register("replay", _replay)
+    register("rules", Rules, prefixes=("rules",), arg="none", describe="no model",
+             forms=("rules",))
+    register("local", _local, prefixes=("local",), arg="optional", describe=_local_reason,
+             missing="local: give a model file after the colon (local:/path/model.gguf), "
+                     "or plain 'local'",
+             forms=("local", "local:PATH.gguf"), available=_local_available)
+    register("replay", _replay, prefixes=("replay",), arg="required",
+             describe="answers replayed from a trial database",
+             missing="replay needs the trial database: replay:PATH.db", forms=("replay:DB",))
+    register("litellm", _litellm, prefixes=("litellm",), arg="required", describe="litellm",
+             missing="litellm needs a model: litellm:MODEL or PROVIDER/MODEL",
+             matches=_is_model_string,
+             forms=("PROVIDER/MODEL (litellm, e.g. openai/gpt-4o, ollama/llama3.1)",))

@@ -42,6 +42,7 @@ import warnings
 from typing import Any
 
 from hrtml_core.errors import HrtmlError
+from hrtml_core.reasoning.backend import Backend
 from hrtml_core.reasoning.requests import Completion, Request
 
 ENV_BASE_URL = "HRTML_LLM_BASE_URL"
@@ -109,7 +110,7 @@ def import_litellm() -> Any:
     return _litellm
 
 
-class LitellmBackend:
+class LitellmBackend(Backend):
     """A reasoning backend over `litellm.completion`; runs beside the game loop (not inline).
 
     `options` go to `litellm.completion` (temperature, max_tokens, seed, ...),

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from hrtml_core.errors import HrtmlError
+from hrtml_core.reasoning.backend import Backend
 from hrtml_core.reasoning.caller import DEFAULT_DEADLINES
 from hrtml_core.reasoning.requests import Completion, Request, RequestKind
 
@@ -137,7 +138,7 @@ def unload_all() -> None:
 
 # ------------------------------------------------------------- backend ----
 
-class LocalBackend:
+class LocalBackend(Backend):
     """llama.cpp with schema-constrained decoding. Not inline: the Reasoner gives it a thread."""
 
     inline = False

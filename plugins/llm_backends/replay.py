@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from hrtml_core.errors import HrtmlError
+from hrtml_core.reasoning.backend import Backend
 from hrtml_core.reasoning.requests import Completion, Request
 from hrtml_core.store import Store, StoredCall
 
@@ -42,7 +43,7 @@ class ReplayExhausted(LookupError):
     """No recorded answer left for a request kind (the Reasoner falls back)."""
 
 
-class ReplayBackend:
+class ReplayBackend(Backend):
     """Recorded answers of one trial, in order, per request kind."""
 
     name = "replay"
