@@ -228,9 +228,9 @@ def renderer_for(prompts: str | None, backend: ReasoningBackend,
     one for every backend that reads messages (none for the in-process rules backend)."""
     if prompts is None and backend.inline:
         return None
-    from hrtml_core.reasoning.prompts import resolve_prompt_set
+    from hrtml_core.reasoning.prompts import make_renderer
 
-    return resolve_prompt_set(prompts, pm).render  # type: ignore[arg-type]
+    return make_renderer(prompts, pm)
 
 
 __all__ = [
