@@ -30,13 +30,14 @@ def main() -> None:
     ap.add_argument("--planner", default="greedy-dfs")
     args = ap.parse_args()
     layout = load_layout(args.layout)
+    pm = get_plugin_manager()
     scores, soups = [], []
     start = time.perf_counter()
     pm = get_plugin_manager()
     for seed in range(args.seeds):
         session = Session(SessionConfig(layout=args.layout, mode=args.mode, seed=seed,
                                         human=args.human, planner=args.planner),
-                          build_human(args.human, layout, seed), pm=pm)
+                          build_human(args.human, layout, seed, pm=pm), pm=pm)
         summary = session.run()
         scores.append(summary.score)
         soups.append(summary.soups)

@@ -33,6 +33,7 @@ def main() -> None:
     ap.add_argument("--layout", default="easy")
     args = ap.parse_args()
     layout = load_layout(args.layout)
+    pm = get_plugin_manager()
     tick_ms = layout.trial.tick_seconds * 1000
     print(f"tick lateness on {args.layout}, wall clock, {args.seconds:g} s trials, "
           f"mode active, tick {tick_ms:g} ms (target p99 < {tick_ms / 10:g} ms)")
@@ -40,7 +41,7 @@ def main() -> None:
           f"{'p99 ms':>7} {'max ms':>7} {'score':>5}")
     pm = get_plugin_manager()
     for llm in args.llm.split(","):
-        human = build_human("follower", layout, 0)
+        human = build_human("follower", layout, 0, pm=pm)
         session = Session(SessionConfig(layout=args.layout, mode="active", backend=llm,
                                         virtual_clock=False, seconds=args.seconds,
                                         suggest_every=10.0), human, pm=pm)

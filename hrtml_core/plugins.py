@@ -3,7 +3,9 @@
 Built-ins (``DEFAULT_PLUGINS``) are imported and registered directly, exactly like
 third-party plugins, which arrive through the ``hrtml`` entry-point group. A third-party
 plugin that fails to load only produces a :class:`PluginWarning`, so one broken plugin
-cannot take the CLI down. Nothing is built at import time: call :func:`get_plugin_manager`.
+cannot take the CLI down. Nothing is built at import time, and there is no process-wide
+manager: the entry point (``hrtml_core.cli.main``, a test, a script) builds one with
+:func:`get_plugin_manager` and passes it down; registries are ``pm.registry(kind)``.
 """
 
 from __future__ import annotations
@@ -11,8 +13,8 @@ from __future__ import annotations
 import importlib
 import importlib.metadata
 import warnings
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import pluggy
@@ -41,6 +43,10 @@ KINDS: dict[str, str] = {
 }
 """Registry kind -> the hook that fills it."""
 
+KINDS_WITH_OPTIONS: frozenset[str] = frozenset({"llm_backend"})
+"""Kinds whose ``register(name, factory, **options)`` takes keyword options, kept on the entry
+for the layer that reads them (llm_backend: ``hrtml_core.reasoning.backend.BackendClaims``)."""
+
 
 class PluginError(HrtmlError):
     """A plugin problem the user must fix: a duplicate name, an unknown name or kind."""
@@ -61,6 +67,13 @@ class PluginEntry:
     factory: Callable[..., Any]
     plugin: str = ""
     """The pluggy name of the plugin that registered it (module or entry-point name)."""
+    options: Mapping[str, Any] = field(default_factory=dict, hash=False)
+    """The keyword options of its ``register`` call (only kinds in ``KINDS_WITH_OPTIONS``)."""
+
+    @property
+    def who(self) -> str:
+        """Who registered it, for messages: ``<origin> (plugin '<name>')``."""
+        return f"{self.origin} (plugin {self.plugin!r})" if self.plugin else self.origin
 
 
 class Registry:
@@ -75,8 +88,8 @@ class Registry:
         old = self._entries.get(entry.name)
         if old is not None:
             raise PluginError(
-                f"{self.kind} {entry.name!r} is registered twice: by {_who(old)} "
-                f"and by {_who(entry)}"
+                f"{self.kind} {entry.name!r} is registered twice: by {old.who} "
+                f"and by {entry.who}"
             )
         self._entries[entry.name] = entry
 
@@ -95,6 +108,10 @@ class Registry:
     def entries(self) -> list[PluginEntry]:
         """Registered entries, sorted by name."""
         return [self._entries[n] for n in self.names()]
+
+    def in_registration_order(self) -> list[PluginEntry]:
+        """Registered entries as they were registered: built-ins first, in their order."""
+        return list(self._entries.values())
 
     def __contains__(self, name: object) -> bool:
         return name in self._entries
@@ -144,6 +161,10 @@ class HrtmlPluginManager(pluggy.PluginManager):
         if kind not in self._registries:
             self._registries[kind] = _build_registry(self, kind)
         return self._registries[kind]
+
+    def all_entries(self) -> list[PluginEntry]:
+        """Every registered entry of every kind, in ``KINDS`` order then by name."""
+        return [entry for kind in KINDS for entry in self.registry(kind).entries()]
 
 
 def get_plugin_manager(load_entry_points: bool = True) -> HrtmlPluginManager:
@@ -199,16 +220,16 @@ def _check_hook_names(pm: HrtmlPluginManager, plugin_name: str) -> None:
         )
 
 
-def registry(kind: str, pm: HrtmlPluginManager | None = None) -> Registry:
-    """The registry of ``kind`` (``"planner"``, ...), built once per plugin manager."""
-    pm = pm if pm is not None else default_plugin_manager()
-    return pm.registry(kind)
+def require_manager(pm: HrtmlPluginManager | None, what: str) -> HrtmlPluginManager:
+    """``pm`` itself; ``None`` is a TypeError: ``what`` must be handed the plugin manager.
 
-
-def all_entries(pm: HrtmlPluginManager | None = None) -> list[PluginEntry]:
-    """Every registered entry of every kind, in ``KINDS`` order then by name."""
-    pm = pm if pm is not None else default_plugin_manager()
-    return [entry for kind in KINDS for entry in registry(kind, pm).entries()]
+    There is no process-wide manager to fall back on: the entry point (``hrtml_core.cli.main``,
+    a test, a script) builds one with :func:`get_plugin_manager` and passes it down.
+    """
+    if pm is None:
+        raise TypeError(f"{what} needs the plugin manager (pm): build it once with "
+                        "hrtml_core.plugins.get_plugin_manager() and pass it down")
+    return pm
 
 
 def _build_registry(pm: HrtmlPluginManager, kind: str) -> Registry:
@@ -242,9 +263,9 @@ def _build_registry(pm: HrtmlPluginManager, kind: str) -> Registry:
 def _registrar(
     reg: Registry, origin: str, plugin: str, added: list[str]
 ) -> hookspecs.Register:
-    """The ``register(name, factory)`` handed to one plugin's hook implementation."""
+    """The ``register(name, factory, **options)`` handed to one plugin's hook implementation."""
 
-    def register(name: str, factory: Callable[..., Any]) -> None:
+    def register(name: str, factory: Callable[..., Any], **options: Any) -> None:
         who = f"{origin} (plugin {plugin!r})"
         if not isinstance(name, str) or not name:
             raise PluginError(f"{reg.kind} names must be non-empty strings: got {name!r} "
@@ -252,27 +273,13 @@ def _registrar(
         if not callable(factory):
             raise PluginError(f"{reg.kind} {name!r} from {who}: the factory must be a class "
                               f"or callable, got {factory!r}")
-        reg.add(PluginEntry(reg.kind, name, origin, factory, plugin))
+        if options and reg.kind not in KINDS_WITH_OPTIONS:
+            raise PluginError(f"{reg.kind} {name!r} from {who}: register() takes no options "
+                              f"for this kind, got {', '.join(sorted(options))}")
+        reg.add(PluginEntry(reg.kind, name, origin, factory, plugin, dict(options)))
         added.append(name)
 
     return register
-
-
-_default_pm: HrtmlPluginManager | None = None
-
-
-def default_plugin_manager() -> HrtmlPluginManager:
-    """The process-wide manager used when none is passed, built on first use."""
-    global _default_pm
-    if _default_pm is None:
-        _default_pm = get_plugin_manager()
-    return _default_pm
-
-
-def reset_default_plugin_manager() -> None:
-    """Forget the process-wide manager (tests, or after installing a plugin)."""
-    global _default_pm
-    _default_pm = None
 
 
 def _default_origin(plugin: object, plugin_name: str) -> str:
@@ -280,10 +287,6 @@ def _default_origin(plugin: object, plugin_name: str) -> str:
         return BUILT_IN
     module = getattr(plugin, "__name__", None) or type(plugin).__module__
     return str(module)
-
-
-def _who(entry: PluginEntry) -> str:
-    return f"{entry.origin} (plugin {entry.plugin!r})" if entry.plugin else entry.origin
 
 
 def _warn(message: str) -> None:

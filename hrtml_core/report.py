@@ -190,10 +190,11 @@ def write_csv(metrics: Sequence[TrialMetrics], path: Path) -> None:
             writer.writerow({k: ("" if v is None else v) for k, v in m.csv_row().items()})
 
 
-def write_report(db: str | Path, out: str | Path | None = None) -> Report:
+def write_report(db: str | Path, out: str | Path | None = None, *,
+                 simulated: frozenset[str] | None = None) -> Report:
     """Read the store's finished trials, write the plots, trials.csv and README.txt."""
     path = check_store(db)
-    metrics = trial_metrics(path)
+    metrics = trial_metrics(path, simulated=simulated)
     if not metrics:
         raise ReportError(f"{path} has no finished trials to report")
     plt = _pyplot()

@@ -96,8 +96,8 @@ def test_eval_by_subprocess_table_and_json(tmp_path):
     assert rows[0]["robot_messages_mean"] == 0  # inactive: no language at all
 
 
-def test_order_is_seeded_reproducible_and_differs_between_participants():
-    people = ev.participants(3, "follower", seed=5)
+def test_order_is_seeded_reproducible_and_differs_between_participants(pm):
+    people = ev.participants(3, "follower", seed=5, pm=pm)
     layouts, modes = ev.DEFAULT_LAYOUTS, ("inactive", "passive", "active", "superactive")
     orders = [ev.trial_order(p, layouts, modes, seed=5) for p in people]
     assert orders == [ev.trial_order(p, layouts, modes, seed=5) for p in people]
@@ -112,9 +112,9 @@ def test_order_is_seeded_reproducible_and_differs_between_participants():
     assert len({s.key for s in plan}) == len(plan) == 36
 
 
-def test_stored_order_matches_the_plan(small_eval):
+def test_stored_order_matches_the_plan(small_eval, pm):
     db, _ = small_eval
-    people = ev.participants(2, "sim", seed=0)
+    people = ev.participants(2, "sim", seed=0, pm=pm)
     plan = ev.plan_trials(["easy"], ["passive", "superactive"], people, seed=0, seconds=10)
     with Store(db) as store:
         for spec in plan:
@@ -123,9 +123,9 @@ def test_stored_order_matches_the_plan(small_eval):
             assert trial.participant == spec.participant and trial.seed == spec.seed
 
 
-def test_defaults_skip_unregistered_modes_but_explicit_ones_fail(tmp_path):
+def test_defaults_skip_unregistered_modes_but_explicit_ones_fail(tmp_path, pm):
     kept, skipped = ev.check_names(["easy"], ["passive", "no-such-mode"], "sim", "rules",
-                                   "greedy-dfs", skip_missing_modes=True)
+                                   "greedy-dfs", pm=pm, skip_missing_modes=True)
     assert kept == ["passive"] and skipped == ["no-such-mode"]
     assert "adaptive" in ev.DEFAULT_MODES
     result = runner.invoke(make_app(), [*SMALL, "--modes", "passive,no-such-mode",
@@ -168,9 +168,9 @@ def test_mode_share_and_timeline_from_mode_switches(tmp_path):
     assert row["mode_share"] == {"passive": 0.2, "active": 0.5, "superactive": 0.3}
 
 
-def test_crashed_trials_are_run_again(tmp_path):
+def test_crashed_trials_are_run_again(tmp_path, pm):
     db = tmp_path / "crash.db"
-    people = ev.participants(1, "follower", seed=0)
+    people = ev.participants(1, "follower", seed=0, pm=pm)
     (spec,) = ev.plan_trials(["easy"], ["passive"], people, seconds=5)
     with Store(db) as store:
         dead = store.start_trial(TrialInfo(layout="easy", mode="passive", backend="rules",
@@ -204,15 +204,14 @@ def test_a_layout_file_is_stored_by_name_and_resumes(tmp_path):
 
 def test_the_population_comes_from_the_human_model_registry():
     from hrtml_core.framework.humans import population_sampler
-    from hrtml_core.plugins import registry
-
-    models = registry("human_model")
+    models = built_in_pm().registry("human_model")
     sampler = population_sampler(models.get("sim"))
     assert sampler is not None and population_sampler(models.get("greedy")) is None
-    people = ev.participants(3, "sim", seed=4)
+    people = ev.participants(3, "sim", seed=4, pm=built_in_pm())
     assert [(p.id, p.model, p.params) for p in people] == \
         [(s.id, s.model, s.params) for s in sampler(3, 4)]
-    assert [p.id for p in ev.participants(2, "greedy", seed=4)] == ["P01", "P02"]
+    assert [p.id for p in ev.participants(2, "greedy", seed=4, pm=built_in_pm())] == \
+        ["P01", "P02"]
 
 
 def test_the_core_never_imports_a_plugin_module():
@@ -229,7 +228,7 @@ def test_the_core_never_imports_a_plugin_module():
 def test_the_eval_sink_is_a_trial_sink(tmp_path):
     from hrtml_core.framework.sink import TrialSink
 
-    (spec,) = ev.plan_trials(["easy"], ["passive"], ev.participants(1, "greedy", seed=0),
+    (spec,) = ev.plan_trials(["easy"], ["passive"], ev.participants(1, "greedy", seed=0, pm=built_in_pm()),
                              seconds=5)
     with Store(tmp_path / "s.db") as store:
         assert isinstance(ev.EvalSink(store, spec, human=None), TrialSink)

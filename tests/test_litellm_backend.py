@@ -268,7 +268,7 @@ def test_the_base_url_comes_from_the_environment(server, monkeypatch):
 
 
 @needs_litellm
-def test_a_session_with_a_failing_server_falls_back_and_logs_every_call(server, tmp_path):
+def test_a_session_with_a_failing_server_falls_back_and_logs_every_call(server, tmp_path, pm):
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
     from hrtml_core.store import Store

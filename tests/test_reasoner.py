@@ -10,7 +10,7 @@ import pytest
 from helpers import start_situation as situation
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
-from hrtml_core.reasoning.backend import BackendBase
+from hrtml_core.reasoning.backend import Backend
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import (
     AssignmentAnswer,
@@ -19,7 +19,7 @@ from hrtml_core.reasoning.requests import (
 )
 
 
-class Scripted(BackendBase):
+class Scripted(Backend):
     """A backend that returns what it is told, in order, and keeps the requests."""
 
     name = "scripted"

@@ -41,7 +41,7 @@ def test_scripted_human_and_robot_serve_correct_soups_on_easy(tmp_path):
     assert store.revisions(summary.trial_id)[0].reason == "initial graph"
 
 
-def test_handoff_message_changes_what_the_robot_does_next(tmp_path):
+def test_handoff_message_changes_what_the_robot_does_next(tmp_path, pm):
     lay = load_layout("easy")
     counter = next(p for p in lay.positions if p.tile.value == "X"
                    and any(lay.is_free((p.x + dx, p.y + dy))
@@ -65,7 +65,7 @@ def test_handoff_message_changes_what_the_robot_does_next(tmp_path):
     assert msgs[0].sender == "human" and msgs[1].sender == "robot"
 
 
-def test_unclear_message_pauses_until_answered():
+def test_unclear_message_pauses_until_answered(pm):
     human = ScriptedHuman(messages={3: "hmm"}, answers=[])
     session = Session(SessionConfig(layout="easy", mode="passive"), human, pm=built_in_pm())
     for _ in range(3):
@@ -97,6 +97,7 @@ def test_a_killed_trial_keeps_every_tick_up_to_the_kill(tmp_path):
         import sys
         from hrtml_core.framework.humans import ScriptedHuman
         from hrtml_core.framework.session import Session, SessionConfig
+        from hrtml_core.plugins import get_plugin_manager
         from hrtml_core.store import Store
         store = Store({str(db)!r})
         from hrtml_core.plugins import get_plugin_manager

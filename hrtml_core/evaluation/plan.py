@@ -21,6 +21,7 @@ from typing import Any
 from hrtml_core.errors import HrtmlError
 from hrtml_core.framework.humans import population_sampler
 from hrtml_core.framework.records import settings_key
+from hrtml_core.plugins import HrtmlPluginManager
 
 DEFAULT_LAYOUTS: tuple[str, ...] = ("easy", "medium", "hard")
 MODE_ORDER: tuple[str, ...] = ("inactive", "passive", "active", "superactive", "adaptive")
@@ -80,7 +81,8 @@ def derive_seed(*parts: object) -> int:
     return int.from_bytes(sha256(text.encode()).digest()[:4], "big") & 0x7FFFFFFF
 
 
-def participants(n: int, humans: str, seed: int) -> list[Participant]:
+def participants(n: int, humans: str, seed: int, *,
+                 pm: HrtmlPluginManager) -> list[Participant]:
     """The simulated participants: a sampled population or n copies of one model.
 
     `humans` names a registered `human_model`; if its factory can sample a
@@ -89,11 +91,9 @@ def participants(n: int, humans: str, seed: int) -> list[Participant]:
     and the robot in all of its trials, so modes are compared on the same
     simulated person.
     """
-    from hrtml_core.plugins import registry
-
     if n < 1:
         raise EvalError(f"--participants must be at least 1, not {n}")
-    models = registry("human_model")
+    models = pm.registry("human_model")
     sample = population_sampler(models.get(humans))  # an unknown name lists the known ones
     if sample is not None:
         people = sample(n, seed)
@@ -139,7 +139,7 @@ def plan_trials(layouts: Sequence[str], modes: Sequence[str], people: Sequence[P
 
 
 def check_names(layouts: Sequence[str], modes: Sequence[str], humans: str, backend: str,
-                planner: str, *, skip_missing_modes: bool = False
+                planner: str, *, pm: HrtmlPluginManager, skip_missing_modes: bool = False
                 ) -> tuple[list[str], list[str]]:
     """Fail early, with the known names, on anything the workers could not build.
 
@@ -148,13 +148,12 @@ def check_names(layouts: Sequence[str], modes: Sequence[str], humans: str, backe
     left out instead of being an error.
     """
     from hrtml_core.kitchen.layout_files import load_layout
-    from hrtml_core.plugins import registry
 
     if not layouts:
         raise EvalError("no layouts to evaluate")
     for name in layouts:
         load_layout(name)  # a LayoutError names the file and the problem
-    known = registry("feedback_mode")
+    known = pm.registry("feedback_mode")
     kept, skipped = [], []
     for mode in modes:
         if mode in known:
@@ -168,7 +167,7 @@ def check_names(layouts: Sequence[str], modes: Sequence[str], humans: str, backe
                         f"{', '.join(known.names())})")
     from hrtml_core.reasoning.select import choose
 
-    choose(backend)  # every --llm form (rules, local:PATH, provider/model...) or an error
-    registry("planner").get(planner)
-    registry("human_model").get(humans)
+    choose(backend, pm)  # every --llm form (rules, local:PATH, provider/model...) or an error
+    pm.registry("planner").get(planner)
+    pm.registry("human_model").get(humans)
     return kept, skipped

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from hrtml_core.errors import HrtmlError
+from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.store.rows import MetricValue
 from hrtml_core.store.schema import SCHEMA_VERSION, StoreError, version_of
 
@@ -26,12 +27,10 @@ SIMULATED_HUMANS = frozenset({"scripted", "greedy", "follower", "sim"})
 """Human names known to be simulated, besides every registered `human_model`."""
 
 
-def simulated_names() -> frozenset[str]:
+def simulated_names(pm: HrtmlPluginManager) -> frozenset[str]:
     """The human names that mean a simulated partner: built-in ones and registered models."""
-    from hrtml_core.plugins import registry
-
     try:
-        return SIMULATED_HUMANS | frozenset(registry("human_model").names())
+        return SIMULATED_HUMANS | frozenset(pm.registry("human_model").names())
     except HrtmlError:
         return SIMULATED_HUMANS
 
@@ -102,10 +101,10 @@ def trial_figures(db: str | Path, trial_ids: Sequence[int] | None = None,
     Robot and human messages are `messages` rows by sender, fallbacks
     `backend_calls` rows marked fallback, metrics the `trial_metrics` rows.
     A trial is simulated if `hrtml eval` wrote it or its human is one of
-    `simulated` (default `simulated_names()`); else it is from people. A
+    `simulated` (default: the built-in simulated names); else it is from people. A
     file of an older schema is upgraded first.
     """
-    simulated = simulated if simulated is not None else simulated_names()
+    simulated = simulated if simulated is not None else SIMULATED_HUMANS
     conn = connect_readonly(db)
     try:
         if version_of(conn) < SCHEMA_VERSION:

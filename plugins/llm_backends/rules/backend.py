@@ -12,7 +12,7 @@ from hrtml_plugins.llm_backends.rules.judge import judge
 from hrtml_plugins.llm_backends.rules.suggest import suggest
 
 from hrtml_core.graph.recipes import standard_subtasks
-from hrtml_core.reasoning.backend import BackendBase
+from hrtml_core.reasoning.backend import Backend
 from hrtml_core.reasoning.requests import (
     Completion,
     GraphAnswer,
@@ -21,7 +21,7 @@ from hrtml_core.reasoning.requests import (
 )
 
 
-class RulesBackend(BackendBase):
+class RulesBackend(Backend):
     """Model-free reasoning: answers at once, in-process."""
 
     name = "rules"

@@ -14,10 +14,7 @@ from typing import Annotated, Any
 
 import typer
 
-
-def _fail(error: Exception) -> typer.Exit:
-    typer.echo(f"error: {error}", err=True)
-    return typer.Exit(2)
+from hrtml_core.cli.common import fail, plugin_manager
 
 
 def _names(text: str | None, default: tuple[str, ...]) -> list[str]:
@@ -64,33 +61,33 @@ def eval_command(
     trials. The results are simulations, not a study with people.
     """
     from hrtml_core import evaluation as ev
-    from hrtml_core.cli import _plugin_manager
     from hrtml_core.errors import HrtmlError
+    from hrtml_core.store.queries import simulated_names
 
     if seconds is not None and seconds <= 0:
-        raise _fail(ev.EvalError(f"--seconds must be positive, not {seconds:g}"))
+        raise fail(ev.EvalError(f"--seconds must be positive, not {seconds:g}"))
     try:
+        pm = plugin_manager(ctx)
         layout_names = _names(layouts, ev.DEFAULT_LAYOUTS)
         mode_names, skipped = ev.check_names(layout_names, _names(modes, ev.DEFAULT_MODES),
-                                             humans, llm, planner,
+                                             humans, llm, planner, pm=pm,
                                              skip_missing_modes=modes is None)
         for mode in skipped:
             typer.echo(f"warning: feedback mode {mode!r} is not registered: skipped", err=True)
         if llm == "auto":  # resolved once, so the stored settings name the real backend
             from hrtml_core.reasoning.select import choose
 
-            choice = choose(llm)
+            choice = choose(llm, pm)
             typer.echo(f"backend: {choice.describe()}", err=True)
             llm = choice.name if choice.arg is None else f"{choice.name}:{choice.arg}"
-        people = ev.participants(participants, humans, seed)
+        people = ev.participants(participants, humans, seed, pm=pm)
         plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
                               backend=llm, planner=planner)
         with _progress(quiet) as progress:
-            run = ev.run_eval(plan, db, pm=_plugin_manager(ctx), workers=workers,
-                              progress=progress)
-        metrics = ev.trial_metrics(db, run.trial_ids)
+            run = ev.run_eval(plan, db, pm=pm, workers=workers, progress=progress)
+        metrics = ev.trial_metrics(db, run.trial_ids, simulated=simulated_names(pm))
     except HrtmlError as error:
-        raise _fail(error) from None
+        raise fail(error) from None
     rows = ev.summarize(metrics)
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
@@ -189,6 +186,7 @@ def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
 
 
 def report_command(
+    ctx: typer.Context,
     db: Annotated[Path, typer.Argument(help="An hrtml store (from eval, play or a study).")],
     out: Annotated[Path | None, typer.Option(
         "--out", "-o", help="Output folder. (default: <db name>-report next to the db)")]
@@ -202,11 +200,12 @@ def report_command(
     """
     from hrtml_core.errors import HrtmlError
     from hrtml_core.report import write_report
+    from hrtml_core.store.queries import simulated_names
 
     try:
-        report = write_report(db, out)
+        report = write_report(db, out, simulated=simulated_names(plugin_manager(ctx)))
     except HrtmlError as error:
-        raise _fail(error) from None
+        raise fail(error) from None
     typer.echo(f"report of {report.trials} trials ({report.source}) in {report.out}/")
     for file in report.files:
         typer.echo(f"  {file}")

@@ -8,6 +8,8 @@ from typing import Annotated, Any
 
 import typer
 
+from hrtml_core.cli.common import LayoutOpt, plugin_manager
+
 
 def _exchange(session: Any, text: str) -> dict[str, Any]:
     """Send one message through a live session's Coordinator; report what changed."""
@@ -25,8 +27,7 @@ def _exchange(session: Any, text: str) -> dict[str, Any]:
 
 def chat_command(
     ctx: typer.Context,
-    layout: Annotated[str, typer.Option("--layout", "-l", help="A built-in name or a file.")]
-    = "easy",
+    layout: LayoutOpt = "easy",
     llm: Annotated[str, typer.Option("--llm", help="Reasoning backend.")] = "rules",
     message: Annotated[list[str] | None, typer.Option(
         "--message", "-m", help="Send this message (repeat for a conversation) and exit.")]
@@ -41,16 +42,15 @@ def chat_command(
     """
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
+    from hrtml_core.reasoning.select import AUTO, choose, resolve_backend
 
-    if llm == "auto":
-        from hrtml_core.reasoning.select import describe_choice
+    pm = plugin_manager(ctx)
+    choice = choose(llm, pm)  # resolved once; the session gets the backend built from it
+    if choice.spec == AUTO:
+        typer.echo(f"backend: {choice.describe()}", err=True)
 
-        typer.echo(f"backend: {describe_choice(llm)}", err=True)
-
-    from hrtml_core.cli import _plugin_manager
-
-    session = Session(SessionConfig(layout=layout, mode="passive", backend=llm),
-                      ScriptedHuman(), pm=_plugin_manager(ctx))
+    session = Session(SessionConfig(layout=layout, mode="passive", backend=choice.value),
+                      ScriptedHuman(), pm=pm, backend=resolve_backend(choice, pm))
     session.start()
 
     def show(result: dict[str, Any]) -> None:

@@ -11,21 +11,12 @@ from typing import Annotated
 
 import typer
 
+from hrtml_core.cli.common import fail, plugin_manager
+
 Host = Annotated[str, typer.Option(
     "--host", help="Address to bind; anything but loopback needs the printed token.")]
 Port = Annotated[int, typer.Option("--port", help="Port (0: a free one).", min=0, max=65535)]
 NoBrowser = Annotated[bool, typer.Option("--no-browser", help="Print the address only.")]
-
-
-def _plugin_manager(ctx: typer.Context):
-    from hrtml_core.cli import _plugin_manager as from_context
-
-    return from_context(ctx)
-
-
-def _fail(error: Exception) -> typer.Exit:
-    typer.echo(f"error: {error}", err=True)
-    return typer.Exit(2)
 
 
 def _echo(text: str) -> None:
@@ -56,11 +47,11 @@ def play_command(
     from hrtml_core.errors import HrtmlError
 
     if seconds is not None and seconds <= 0:
-        raise _fail(ValueError(f"--seconds must be positive, not {seconds:g}"))
+        raise fail(ValueError(f"--seconds must be positive, not {seconds:g}"))
     try:
         from hrtml_core.web.app import play_server
 
-        config, backend_line = play_server(_plugin_manager(ctx), layout=layout, mode=mode,
+        config, backend_line = play_server(plugin_manager(ctx), layout=layout, mode=mode,
                                            llm=llm, planner=planner, seconds=seconds,
                                            host=host, port=port, db=str(db))
         typer.echo(f"backend: {backend_line}", err=True)
@@ -68,7 +59,7 @@ def play_command(
 
         serve(config, open_browser=not no_browser, echo=_echo)
     except HrtmlError as error:
-        raise _fail(error) from None
+        raise fail(error) from None
 
 
 def study_command(
@@ -104,23 +95,24 @@ def study_command(
     try:
         from hrtml_core.web import study
 
-        proto = study.load_protocol(_plugin_manager(ctx), protocol, layouts=layouts, modes=modes, seconds=seconds)
+        proto = study.load_protocol(plugin_manager(ctx), protocol, layouts=layouts,
+                                    modes=modes, seconds=seconds)
         if list_:
             for line in study.list_lines(str(db), proto):
                 typer.echo(line)
             return
         if not participant:
-            raise _fail(ValueError("--participant ID is required (or --list)"))
+            raise fail(ValueError("--participant ID is required (or --list)"))
         from hrtml_core.web.app import study_server
         from hrtml_core.web.server import serve
 
-        config, backend_line = study_server(_plugin_manager(ctx), proto,
+        config, backend_line = study_server(plugin_manager(ctx), proto,
                                             participant=participant, db=str(db), llm=llm,
                                             host=host, port=port)
         typer.echo(f"backend: {backend_line}", err=True)
         serve(config, open_browser=not no_browser, echo=_echo)
     except HrtmlError as error:
-        raise _fail(error) from None
+        raise fail(error) from None
 
 
 def replay_command(
@@ -145,7 +137,7 @@ def replay_command(
         config = replay_server(str(db), trial, host=host, port=port)
         serve(config, open_browser=not no_browser, echo=_echo)
     except HrtmlError as error:
-        raise _fail(error) from None
+        raise fail(error) from None
 
 
 def add_web_commands(app: typer.Typer) -> None:
