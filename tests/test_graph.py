@@ -167,3 +167,18 @@ def test_subtask_schema_is_json_schema():
     schema = Subtask.model_json_schema()
     assert {"id", "name", "task_type", "targets", "status", "notes", "parents"} <= set(
         schema["properties"])
+
+
+def test_copy_shares_the_layout_and_cost_table_but_not_the_nodes():
+    from hrtml_core.planning.costs import cost_table
+
+    layout = load_layout("hard")
+    order = layout.orders[0]
+    costs = cost_table(layout)
+    graph = SubtaskGraph(standard_subtasks(layout, order), layout, order, costs=costs)
+    twin = graph.copy()
+    assert twin.layout is graph.layout and twin.costs is graph.costs
+    first = twin.subtasks[0]
+    twin.update(first.id, notes="changed in the copy")
+    assert graph.get(first.id).notes != "changed in the copy"
+    assert twin.to_json() != graph.to_json()

@@ -142,3 +142,81 @@ def test_session_events_reach_store_as_they_happen(tmp_path):
     kinds = {e.kind for e in store.events(summary.trial_id)}
     assert {EventKind.PICKED.value, EventKind.ADDED_TO_POT.value,
             EventKind.STARTED_COOKING.value, EventKind.DELIVERED.value} <= kinds
+
+
+# --- the restructured Session's contracts ----------------------------------------------
+
+class _Recording:
+    """A backend and a sink that note every call made to them."""
+
+    def __init__(self) -> None:
+        from hrtml_core.framework.sink import MemorySink
+        from hrtml_plugins.llm_backends.rules.backend import RulesBackend
+
+        self.calls: list[str] = []
+        self.sink = MemorySink()
+        rules, calls = RulesBackend(), self.calls
+
+        class Backend(RulesBackend):
+            def check_ready(self) -> None:
+                calls.append("check_ready")
+
+            def complete(self, request):
+                calls.append(request.kind.value)
+                return rules.complete(request)
+
+        self.backend = Backend()
+
+
+def test_building_a_session_does_no_io_and_asks_no_model():
+    seen = _Recording()
+    session = Session(SessionConfig(layout="easy", mode="passive"), ScriptedHuman(),
+                      pm=built_in_pm(), sink=seen.sink, backend=seen.backend)
+    assert seen.calls == [] and seen.sink.trials == [] and session.graph is None
+    session.start()
+    assert seen.calls[:2] == ["check_ready", "generate_graph"]
+    assert len(seen.sink.trials) == 1 and session.trial_id == 1
+    session.start()  # once only
+    assert seen.calls.count("check_ready") == 1 and len(seen.sink.trials) == 1
+
+
+def test_a_session_runs_without_a_store_into_a_memory_sink():
+    from hrtml_core.framework.sink import MemorySink
+
+    sink = MemorySink()
+    session = Session(SessionConfig(layout="cramped_room", mode="passive", seconds=5),
+                      Follower("cramped_room"), pm=built_in_pm(), sink=sink)
+    summary = session.run()
+    [trial] = sink.trials
+    assert trial.status == "finished" and len(trial.ticks) == summary.ticks == 20
+    assert [t.tick for t in trial.ticks] == list(range(20))
+
+
+def test_prompts_are_told_the_ticks_left_of_this_trial_not_the_layouts():
+    from hrtml_core.reasoning.context import build_context
+    from hrtml_core.reasoning.requests import RequestKind
+
+    session = Session(SessionConfig(layout="easy", mode="passive", seconds=30),
+                      ScriptedHuman(), pm=built_in_pm())
+    session.start()
+    assert session.layout.trial.seconds != 30
+    context = build_context(RequestKind.ASSIGN, session._situation())
+    assert context.kitchen.ticks_left == session.ticks_total == 120
+
+
+def test_the_managers_pick_is_hidden_from_the_human_unless_the_mode_shows_it():
+    views = []
+
+    class Watcher(ScriptedHuman):
+        def act(self, view):
+            views.append((view.suggested, view.instruction))
+            return "stay"
+
+    for mode, shown in (("passive", False), ("superactive", True)):
+        views.clear()
+        session = Session(SessionConfig(layout="easy", mode=mode, seconds=10), Watcher(),
+                          pm=built_in_pm())
+        session.run()
+        assert session.suggested is not None  # the Manager did pick a subtask for the human
+        assert all((s is None) == (i is None) for s, i in views)
+        assert any(s is not None for s, _ in views) == shown

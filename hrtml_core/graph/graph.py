@@ -180,7 +180,11 @@ class SubtaskGraph:
         return notes
 
     def copy(self) -> SubtaskGraph:
-        return copy.deepcopy(self)
+        """An independent copy of the nodes and edges; the layout, order and cost table
+        (immutable, and large) are shared, not copied."""
+        shared = {id(self.layout): self.layout, id(self.costs): self.costs,
+                  id(self.order): self.order}
+        return copy.deepcopy(self, memo=shared)
 
     # -------------------------------------------------------------- costs --
     def edge_cost(self, parent: int, child: int, table: Any) -> int:
