@@ -24,24 +24,24 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import Any
-
-from pydantic import BaseModel, Field
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.framework.agent import RobotAgent
 from hrtml_core.framework.calls import CallRunner
 from hrtml_core.framework.capability import Estimates
-from hrtml_core.framework.coordinator import Coordinator, Reply
+from hrtml_core.framework.coordinator import Coordinator
+from hrtml_core.framework.dialogue import Dialogue
 from hrtml_core.framework.feedback import ModeView
 from hrtml_core.framework.humans import HumanSource, HumanView, RobotMessage
 from hrtml_core.framework.manager import Assignment, Manager, StatusChange
 from hrtml_core.framework.records import TrialInfo
 from hrtml_core.framework.sink import TrialSink
+from hrtml_core.framework.trial import SessionConfig, TrialSummary
 from hrtml_core.framework.trial_log import TickLog
 from hrtml_core.graph.graph import SubtaskGraph
-from hrtml_core.graph.subtask import Status, Subtask
+from hrtml_core.graph.subtask import Subtask
 from hrtml_core.kitchen.actions import ACTIONS
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.kitchen.layout_files import load_layout
@@ -57,52 +57,9 @@ from hrtml_core.reasoning.select import renderer_for, resolve_backend
 
 log = logging.getLogger(__name__)
 
-MAX_QUESTION_WAIT = 200
-"""Polls of a simulated human for an answer before the question is dropped."""
-
-MAX_MESSAGE_CHARS = 500
 
 
-class SessionConfig(BaseModel):
-    """What defines a trial."""
-
-    layout: str = "easy"
-    mode: str = "passive"
-    backend: str = "rules"
-    prompts: str | None = None
-    """A registered prompt set or a folder; None: the default set (for backends that read
-    prompts)."""
-    planner: str = "greedy-dfs"
-    human: str = "scripted"
-    participant: str | None = None
-    seed: int = 0
-    seconds: float | None = Field(default=None, gt=0)
-    """Trial length; None means the layout's own."""
-    virtual_clock: bool = True
-    suggest_every: float = Field(default=20.0, gt=0)
-    judge: bool = False
-    """Also ask the backend to judge subtask status each tick (HRT-ML's way); the events
-    decide, and disagreements are logged."""
-
-
-@dataclass
-class TrialSummary:
-    trial_id: int | None
-    layout: str
-    mode: str
-    score: int
-    soups: int
-    ticks: int
-    robot_messages: int
-    human_messages: int
-    fallbacks: int
-    calls: int
-    wall_seconds: float
-    status: str = "finished"
-    extra: dict[str, Any] = field(default_factory=dict)
-
-
-class Session:
+class Session(Dialogue):
     """Runs one trial. `run()` plays it to the end; `tick()` advances one tick."""
 
     def __init__(self, config: SessionConfig, human: HumanSource, *, pm: HrtmlPluginManager,
@@ -226,62 +183,6 @@ class Session:
                          can_chat=self.mode.human_can_chat(),
                          conversation_open=self.conversation_open)
 
-    # ----------------------------------------------------------- dialogue --
-    def _say(self, kind: str, text: str, awaiting: bool = False) -> None:
-        msg = RobotMessage(tick=self.state.timestep, kind=kind, text=text, awaiting=awaiting)
-        self.robot_messages += 1
-        self.estimates.robot_spoke(self.state.timestep)
-        self.dialogue.append(msg)
-        self._log.messages.append(("robot", kind, text))
-        self.human.hear(msg)
-
-    def _reply(self, reply: Reply | None) -> None:
-        if reply is None:
-            return
-        self._say(reply.kind, reply.text, reply.awaiting)
-        self.conversation_open = reply.awaiting
-        if reply.changes:
-            self._log.revisions.append((reply.kind, reply.query_type, reply.changes))
-            self._reassign_after_revision()
-
-    def say(self, text: str) -> Reply | None:
-        """A chat message from the human (the browser calls this; sources are polled)."""
-        text = text.strip()[:MAX_MESSAGE_CHARS]
-        if not text:
-            return None
-        self.human_messages += 1
-        self._log.messages.append(("human", "answer" if self.conversation_open else "chat",
-                                   text))
-        if not self.mode.human_can_chat():
-            self._say("reply", "(The robot does not talk in this mode.)")
-            return None
-        self._wait_polls = 0
-        situation = self._situation()
-        if not self.reasoner.inline and not self.config.virtual_clock:
-            # The game pauses while the robot thinks; the reply comes on a later tick.
-            self.conversation_open = True
-            self.runner.submit("chat", lambda: self.coordinator.on_message(text, situation),
-                               self._reply, self.state.timestep)
-            return None
-        reply = self.coordinator.on_message(text, situation)
-        self._reply(reply)
-        return reply
-
-    def dismiss(self) -> None:
-        """The human closed the conversation without answering."""
-        self.coordinator.dismiss()
-        self.conversation_open = False
-
-    def _reassign_after_revision(self) -> None:
-        """A changed graph may change what the robot should do: release its current subtask."""
-        graph = self.coordinator.graph
-        if graph is None:
-            return
-        sid = self.manager.assigned_to("robot")
-        if any(s.status == Status.EMERGENCY and s.assignee is None for s in graph.subtasks) \
-                or sid not in graph or (sid is not None and graph.get(sid).preferred == "human"):
-            self.manager.release(graph, "robot")
-
     # -------------------------------------------------------------- phases --
     def tick(self) -> bool:
         """Advance one tick (or wait, while a conversation is open). False when the trial ended."""
@@ -313,19 +214,6 @@ class Session:
         the kitchen does not move; answers that arrive meanwhile are applied."""
         self.start()
         self.runner.poll(self.state.timestep)
-
-    def _take_human_messages(self) -> None:
-        for text in self.human.take_messages(self.human_view()):
-            self.say(text)
-
-    def _paused_for_answer(self) -> bool:
-        """While a conversation is open the kitchen waits (a simulated human only so long)."""
-        if not self.conversation_open:
-            return False
-        self._wait_polls += 1
-        if self._wait_polls > MAX_QUESTION_WAIT:
-            self.dismiss()
-        return True
 
     def _let_mode_speak(self) -> bool:
         """Let the mode see the tick and, when it wants one, ask for a suggestion.
