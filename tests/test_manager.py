@@ -178,7 +178,30 @@ def test_judge_agrees_with_events(name):
     onion = w.layout.positions_of("O")[0].id
     ev = w.event("robot", EventKind.PICKED, onion, "onion")
     w.manager.observe(w.graph, [ev], w.state, w.situation())
-    assert w.manager.disagreements == []
+    [judgement] = w.manager.judgements
+    result = w.manager.reasoner.run(w.manager.reasoner.prepare(RequestKind.JUDGE,
+                                                               judgement.situation))
+    w.manager.compare(judgement, result)
+    assert w.manager.disagreements == [] and w.calls[-1].kind == "judge_status"
+
+
+def test_a_judge_that_disagrees_with_the_events_is_logged_not_followed():
+    w = World()
+    w.manager.use_judge = True
+    w.assign()
+    onion = w.layout.positions_of("O")[0].id
+    w.manager.observe(w.graph, [w.event("robot", EventKind.PICKED, onion, "onion")], w.state,
+                      w.situation())
+    [judgement] = w.manager.judgements
+    wrong = next(s.id for s in w.graph.subtasks if s.id not in judgement.by_events)
+    result = w.manager.reasoner.run(w.manager.reasoner.prepare(RequestKind.JUDGE,
+                                                               judgement.situation))
+    result.answer = type(result.answer)(finished_subtask_ids=[wrong])
+    statuses = [s.status for s in w.graph.subtasks]
+    w.manager.compare(judgement, result)
+    assert len(w.manager.disagreements) == 1 and f"judge says [{wrong}]" in \
+        w.manager.disagreements[0]
+    assert [s.status for s in w.graph.subtasks] == statuses  # the events decide
 
 
 def test_a_released_emergency_reports_that_it_stays_urgent():

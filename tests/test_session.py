@@ -220,3 +220,13 @@ def test_the_managers_pick_is_hidden_from_the_human_unless_the_mode_shows_it():
         assert session.suggested is not None  # the Manager did pick a subtask for the human
         assert all((s is None) == (i is None) for s, i in views)
         assert any(s is not None for s, _ in views) == shown
+
+
+def test_the_judge_option_asks_the_backend_beside_the_loop():
+    def judged(judge: bool) -> int:
+        session = Session(SessionConfig(layout="easy", mode="passive", seconds=15,
+                                        judge=judge), Follower("easy"), pm=built_in_pm())
+        session.run()
+        assert session.manager.disagreements == []  # rules judge as the events do
+        return session.calls
+    assert judged(True) > judged(False)

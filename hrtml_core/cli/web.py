@@ -38,6 +38,9 @@ def play_command(
     no_browser: NoBrowser = False,
     db: Annotated[Path, typer.Option("--db", help="The store the trials go into.")]
     = Path("hrtml-play.db"),
+    judge: Annotated[bool, typer.Option(
+        "--judge", help="Also ask the backend to judge subtask status each tick, as HRT-ML "
+        "did (the kitchen's events decide; disagreements are logged).")] = False,
 ) -> None:
     """Play with the robot in the browser: kitchen on the left, communication on the right.
 
@@ -53,7 +56,7 @@ def play_command(
 
         config, backend_line = play_server(plugin_manager(ctx), layout=layout, mode=mode,
                                            llm=llm, planner=planner, seconds=seconds,
-                                           host=host, port=port, db=str(db))
+                                           host=host, port=port, db=str(db), judge=judge)
         typer.echo(f"backend: {backend_line}", err=True)
         from hrtml_core.web.server import serve
 

@@ -2,8 +2,8 @@
 
 A `Session` asks its human source for one action per tick and for the chat
 messages typed since the last tick, and tells it what the robot says. The
-same protocol serves a person at a browser (fed by a web server, not built
-yet), scripted tests (`ScriptedHuman`) and simulated partners (plugins
+same protocol serves a person at a browser (`hrtml_core.web.game.BrowserHuman`,
+fed by the tab's WebSocket), scripted tests (`ScriptedHuman`) and simulated partners (plugins
 registered through `register_human_models`, built by a `HumanFactory`).
 """
 

@@ -51,6 +51,15 @@ class Assignment:
 
 
 @dataclass
+class Judgement:
+    """A tick to be judged (HRT-ML's way): the graph as it was before the tick's events,
+    and the subtasks the events finished. Asked beside the loop; the events decide."""
+
+    situation: Situation
+    by_events: list[int]
+
+
+@dataclass
 class Manager:
     """Owns who is on what: read it through `assigned_to`/`assignments`, change it through
     `prepare`/`finish`, `release`, `forget_missing` and `reset`."""
@@ -61,6 +70,8 @@ class Manager:
     use_judge: bool = False
     """Also ask the backend to judge status (HRT-ML's way); disagreements are logged."""
     disagreements: list[str] = field(default_factory=list)
+    judgements: list[Judgement] = field(default_factory=list)
+    """Ticks waiting to be judged (with `use_judge`); the Session asks beside the loop."""
     _assigned: dict[str, int | None] = field(default_factory=lambda: {"robot": None,
                                                                        "human": None})
     _planned: dict[str, int] = field(default_factory=lambda: {"robot": 0, "human": 0})
@@ -219,7 +230,9 @@ class Manager:
                 changes += self.release(graph, role,
                                         f"failed: overdue after {node.running_time} ticks")
         if before is not None and situation is not None:
-            self._judge(before[0], before[1], events, situation, done_by_events)
+            self.judgements.append(Judgement(
+                replace(situation, graph=before[0], events=events, assigned=before[1]),
+                done_by_events))
         return changes
 
     def _match(self, graph: SubtaskGraph, role: str, event: Event) -> Subtask | None:
@@ -298,17 +311,15 @@ class Manager:
                 s.targets = [t for t in s.targets if t == pot or
                              graph.layout.positions[t].tile.value != "P"]
 
-    def _judge(self, graph: SubtaskGraph, assigned: dict[str, int | None], events: list[Event],
-               situation: Situation, by_events: list[int]) -> None:
-        """Ask the backend which subtasks the events finished, on the graph as it was before."""
-        situation = replace(situation, graph=graph, events=events, assigned=assigned)
-        result = self.reasoner.call(RequestKind.JUDGE, situation)
+    def compare(self, judgement: Judgement, result) -> None:
+        """Log where the backend's verdict on a tick differs from what the events decided."""
         self.record(result.record)
         answer = result.answer
         assert isinstance(answer, StatusAnswer)
+        situation = judgement.situation
         if check_answer(RequestKind.JUDGE, answer, situation):
             return
-        if sorted(answer.finished_subtask_ids) != sorted(by_events):
+        if sorted(answer.finished_subtask_ids) != sorted(judgement.by_events):
             self.disagreements.append(
                 f"tick {situation.state.timestep}: judge says {answer.finished_subtask_ids}, "
-                f"events say {by_events}")
+                f"events say {judgement.by_events}")

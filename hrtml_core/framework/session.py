@@ -299,6 +299,7 @@ class Session(Dialogue):
         judging = self._situation(previous=previous, events=result.events) \
             if self.manager.use_judge else None
         self.changes = self.manager.observe(graph, result.events, self.state, judging)
+        self._ask_the_judge()
         shown_done = self.estimates.human_ticked(
             self.state.timestep, graph, self.changes, human_action, human_task, planned,
             self._shown_for)
@@ -309,6 +310,18 @@ class Session(Dialogue):
             self._next_order(graph)
         else:
             self._plan_ahead()
+
+    def _ask_the_judge(self) -> None:
+        """Judge the tick's status beside the loop, as for any call (one at a time)."""
+        while self.manager.judgements:
+            judgement = self.manager.judgements.pop(0)
+            if self.runner.busy("judge"):
+                continue  # still judging an earlier tick: this one goes unjudged
+            request = self.reasoner.prepare(RequestKind.JUDGE, self._snapshot(
+                judgement.situation))
+            self.runner.submit("judge", lambda: self.reasoner.run(request),
+                               lambda result, j=judgement: self.manager.compare(j, result),
+                               self.state.timestep)
 
     def _plan_ahead(self) -> None:
         """Once this soup cooks, plan the next one (a GENERATE_GRAPH call beside the loop)."""

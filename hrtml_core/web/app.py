@@ -24,11 +24,11 @@ def _mark_crashed(db: str) -> None:
 
 
 def play_server(pm: HrtmlPluginManager, *, layout: str, mode: str, llm: str, planner: str,
-                seconds: float | None, host: str, port: int, db: str | None
-                ) -> tuple[ServerConfig, str]:
-    backend, line = describe_backend(llm)
+                seconds: float | None, host: str, port: int, db: str | None,
+                judge: bool = False) -> tuple[ServerConfig, str]:
+    backend, line = describe_backend(llm, pm)
     settings = GameSettings(layout=layout, mode=mode, llm=backend, planner=planner,
-                            seconds=seconds, db=db)
+                            seconds=seconds, db=db, judge=judge)
     check_settings(settings, pm)
     if db is not None:
         _mark_crashed(db)
@@ -48,7 +48,7 @@ def study_server(pm: HrtmlPluginManager, protocol: Any, *, participant: str, db:
     from hrtml_core.web.study import check_participant
     from hrtml_core.web.study_tab import StudyTab
 
-    backend, line = describe_backend(llm)
+    backend, line = describe_backend(llm, pm)
     check_participant(participant)
     _mark_crashed(db)
     lock: dict[str, Any] = {}

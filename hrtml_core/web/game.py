@@ -45,6 +45,8 @@ class GameSettings(BaseModel):
     seconds: float | None = Field(default=None, gt=0)
     participant: str | None = None
     seed: int = 0
+    judge: bool = False
+    """Also have the backend judge subtask status (logged against the events)."""
     db: str | None = None
     tags: dict[str, Any] = Field(default_factory=dict)
     """Kept in the trial's `TrialInfo.extra` (e.g. which study step it is)."""
@@ -136,15 +138,14 @@ def check_settings(settings: GameSettings, pm: HrtmlPluginManager) -> None:
     pm.registry("planner").get(settings.planner)
 
 
-def describe_backend(llm: str) -> tuple[str, str]:
+def describe_backend(llm: str, pm: HrtmlPluginManager) -> tuple[str, str]:
     """The backend `--llm` names (auto resolved once) and a line saying which it is."""
     if llm == "rules":
         return "rules", "rules (no model: answers from the game's structure)"
     from hrtml_core.reasoning.select import choose
 
-    choice = choose(llm)
-    name = choice.name if choice.arg is None else f"{choice.name}:{choice.arg}"
-    return name, choice.describe()
+    choice = choose(llm, pm)
+    return choice.value, choice.describe()
 
 
 def offer(inbox: queue.Queue[Any], message: Any) -> bool:
@@ -197,7 +198,8 @@ class Game:
             s = self.settings
             config = SessionConfig(layout=s.layout, mode=s.mode, backend=s.llm,
                                    planner=s.planner, human=PERSON, participant=s.participant,
-                                   seed=s.seed, seconds=s.seconds, virtual_clock=False)
+                                   seed=s.seed, seconds=s.seconds, virtual_clock=False,
+                                   judge=s.judge)
             self.session = Session(config, self.human, pm=self.pm, sink=sink)
             if sink is not None:
                 sink.graph = lambda: self.session.coordinator.graph
