@@ -1,4 +1,5 @@
-"""The built-in prompt set (package `hrtml_prompts`): data, and the hook that registers it.
+"""The built-in prompt set: the folder `prompts/` on disk, the package `hrtml_prompts` when
+installed; data, and the hook that registers it.
 
 The set lives in ``default/`` as text files. The format, the loader and the resolution of
 ``--prompts`` are in the core, :mod:`hrtml_core.reasoning.prompts` (see ``docs/llm.md``);
