@@ -65,8 +65,8 @@ class RobotAgent:
             if wanted_now or (wanted_later and not (
                     hands_needed and self._holding_idle > STRAY_WAIT)):
                 return None
-        counters = tuple(p.id for p in self.layout.positions
-                         if p.tile.value == "X" and p.cell not in state.objects
+        counters = tuple(p.id for p in self.layout.counters
+                         if p.cell not in state.objects
                          and self.costs.cell_cost(state.chefs[self.chef].cell, p.id) is not None)
         return Goal(targets=counters, label="put down a stray item") if counters else None
 
@@ -133,7 +133,7 @@ def blocking_cells(layout: Layout) -> frozenset:
     free = set(layout.free_cells)
     doorsteps = set()
     for p in layout.positions:
-        if p.tile.value == "X":
+        if p.is_counter:
             continue
         access = [step_cell(p.cell, d) for d in DIRECTIONS if step_cell(p.cell, d) in free]
         if len(access) == 1:
@@ -144,7 +144,7 @@ def blocking_cells(layout: Layout) -> frozenset:
 def parking_cells(layout: Layout) -> tuple[frozenset, frozenset]:
     """Where to wait: (best: not blocking and next to no station, good: not blocking)."""
     blocking = blocking_cells(layout)
-    stations = [p.cell for p in layout.positions if p.tile.value != "X"]
+    stations = [p.cell for p in layout.positions if not p.is_counter]
     touching = {step_cell(s, d) for s in stations for d in DIRECTIONS}
     good = frozenset(c for c in layout.free_cells if c not in blocking)
     return frozenset(c for c in good if c not in touching), good

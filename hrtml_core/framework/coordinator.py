@@ -121,7 +121,7 @@ class Coordinator:
         base = graph.next_id()
         ids = {s.id: base + i for i, s in enumerate(answer.subtasks)}
         layout = graph.layout
-        pots = [p.id for p in layout.positions if p.tile.value == "P"]
+        pots = [p.id for p in layout.pots]
         busy = set(cook.targets)
         free_pots = [p for p in pots if p not in busy]
         nodes = []
@@ -130,7 +130,7 @@ class Coordinator:
                 "id": ids[s.id], "parents": [ids[p] for p in s.parents if p in ids],
                 "status": Status.UNKNOWN, "assignee": None, "running_time": 0,
                 "soup": graph.soup + 1})
-            pot_targets = [t for t in node.targets if layout.positions[t].tile.value == "P"]
+            pot_targets = [t for t in node.targets if layout.positions[t].is_pot]
             if pot_targets:
                 if free_pots:
                     node.targets = [t for t in node.targets if t not in busy]

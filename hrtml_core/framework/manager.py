@@ -293,10 +293,10 @@ class Manager:
             if s.status == Status.SUCCESS or pot not in s.targets or len(s.targets) < 2 \
                     or s.soup != soup:
                 continue
-            pots = [t for t in s.targets if graph.layout.positions[t].tile.value == "P"]
+            pots = [t for t in s.targets if graph.layout.positions[t].is_pot]
             if len(pots) > 1:
                 s.targets = [t for t in s.targets if t == pot or
-                             graph.layout.positions[t].tile.value != "P"]
+                             not graph.layout.positions[t].is_pot]
 
     def _judge(self, graph: SubtaskGraph, assigned: dict[str, int | None], events: list[Event],
                situation: Situation, by_events: list[int]) -> None:

@@ -115,7 +115,7 @@ class RobotExecutor:
         self._nbr = table.neighbours
         critical = set(critical_cells(layout))
         self._critical = tuple(c in critical for c in self._cells)
-        self._stations = tuple((p.tile.value, p.cell) for p in layout.positions)
+        self._stations = tuple((p.tile, p.cell) for p in layout.positions)
         self._front_mask = tuple(  # per position: the cells a chef interacts with it from
             sum(1 << self._index[cell] for cell, _ in table.goal_states(p.id))
             for p in layout.positions
@@ -442,7 +442,7 @@ class RobotExecutor:
         mask, held, objects = 0, other.held, state.objects
         capacity = self.layout.rules.pot_capacity
         for i, (tile, cell) in enumerate(self._stations):
-            if (tile != "X" or held is None) and \
+            if (not tile.is_counter or held is None) and \
                     usable_tile(tile, objects.get(cell), held, capacity):
                 mask |= self._front_mask[i]
         return mask

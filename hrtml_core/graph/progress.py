@@ -34,7 +34,7 @@ def feasible(subtask: Subtask, held: Item | None, layout: Layout | None = None) 
         if name == "dish":
             return True
         return name is None and layout is not None and any(
-            layout.positions[t].tile.value == "X" for t in subtask.targets)
+            layout.positions[t].is_counter for t in subtask.targets)
     return name is None
 
 

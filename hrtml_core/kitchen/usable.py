@@ -7,7 +7,7 @@ executor, the robot agent and the rules backend alike.
 
 from __future__ import annotations
 
-from hrtml_core.kitchen.layout import INGREDIENTS, Layout
+from hrtml_core.kitchen.layout import INGREDIENTS, Layout, Tile
 from hrtml_core.kitchen.state import Item, KitchenState, Soup
 
 
@@ -20,17 +20,17 @@ def usable(layout: Layout, target: int, held: Item | None, state: KitchenState) 
     needs a ready soup; a soup in hand never. Serving window: a soup in hand.
     """
     pos = layout.position(target)
-    return usable_tile(pos.tile.value, state.objects.get(pos.cell), held,
+    return usable_tile(pos.tile, state.objects.get(pos.cell), held,
                        layout.rules.pot_capacity)
 
 
-def usable_tile(tile: str, here: Item | None, held: Item | None, capacity: int) -> bool:
-    """`usable` from the tile letter, what lies there and the pot capacity."""
-    if tile == "X":
+def usable_tile(tile: Tile, here: Item | None, held: Item | None, capacity: int) -> bool:
+    """`usable` from the tile kind, what lies there and the pot capacity."""
+    if tile.is_counter:
         return here is None if held is not None else here is not None
-    if tile in "OTD":
+    if tile.is_dispenser:
         return held is None
-    if tile == "P":
+    if tile.is_pot:
         soup = here if isinstance(here, Soup) else None
         if held is None:
             return pot_can_start(soup)
@@ -39,7 +39,7 @@ def usable_tile(tile: str, here: Item | None, held: Item | None, capacity: int) 
         if held in INGREDIENTS:
             return pot_takes(soup, capacity)
         return False
-    if tile == "S":
+    if tile.is_serving:
         return isinstance(held, Soup)
     return False
 

@@ -39,15 +39,14 @@ def instruction(subtask: Subtask, layout: Layout, cell: Cell, costs: CostTable) 
     pos = layout.position(target)
     where = f"the {pos.kind} at {pos.cell}"
     item = subtask.item or ""
-    tile = pos.tile.value
     if subtask.task_type == TaskType.OPERATING:
         return f"Please start cooking the pot at {pos.cell}."
     if subtask.task_type == TaskType.GETTING:
-        if item == "soup" and tile == "P":
+        if item == "soup" and pos.is_pot:
             return f"Please take the soup from the pot at {pos.cell} with a dish."
         return f"Please get {_article(item)} {item} from {where}."
-    if item == "soup" and tile == "S":
+    if item == "soup" and pos.is_serving:
         return f"Please serve the soup at {pos.cell}."
-    if tile == "P":
+    if pos.is_pot:
         return f"Please put the {item} in the pot at {pos.cell}."
     return f"Please put the {item} on {where}."

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from hrtml_core.kitchen.layout import Layout, Order
+from hrtml_core.kitchen.layout import Layout, Order, Tile
 from hrtml_core.kitchen.state import Item, KitchenState, Soup
 
 UPCOMING_ORDERS = 3
@@ -59,7 +59,7 @@ def state_json(layout: Layout, state: KitchenState, *, score: int, ticks_total: 
                       "held": item_json(chef.held),
                       "role": "robot" if i == layout.robot else "human"})
     objects = [{"x": cell[0], "y": cell[1], "item": item_json(item),
-                "in_pot": isinstance(item, Soup) and layout.tile(cell) == "P"}
+                "in_pot": isinstance(item, Soup) and Tile(layout.tile(cell)).is_pot}
                for cell, item in state.objects.items()]
     left = max(0, ticks_total - state.timestep) * layout.trial.tick_seconds
     return {"tick": state.timestep, "ticks_total": ticks_total, "score": score,

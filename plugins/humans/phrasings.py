@@ -30,8 +30,8 @@ def _robot_near(view: HumanView) -> bool:
 
 
 def _pots(view: HumanView) -> list[Soup]:
-    return [view.state.objects.get(p.cell) for p in view.layout.positions
-            if p.tile.value == "P" and isinstance(view.state.objects.get(p.cell), Soup)]
+    return [view.state.objects.get(p.cell) for p in view.layout.pots
+            if isinstance(view.state.objects.get(p.cell), Soup)]
 
 
 def _pot_full(view: HumanView) -> bool:
