@@ -23,6 +23,7 @@ from hrtml_plugins.llm_backends.rules.lexicon import (
     SPECIFIC_ACTIONS,
     STATION_TILES,
     ActionName,
+    Station,
 )
 from hrtml_plugins.llm_backends.rules.places import TO_RELS, Mention
 from hrtml_plugins.llm_backends.rules.scene import Scene
@@ -43,7 +44,7 @@ class Clause:
     items: list[ItemName] = field(default_factory=list)
     plural: bool = False
     singular: bool = False
-    stations: list[str] = field(default_factory=list)
+    stations: list[Station] = field(default_factory=list)
     places: list[int] = field(default_factory=list)
     to_me: bool = False
     to_you: bool = False

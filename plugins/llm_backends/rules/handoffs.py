@@ -14,7 +14,7 @@ from collections.abc import Iterable
 from hrtml_plugins.llm_backends.rules.lexicon import PLURAL
 from hrtml_plugins.llm_backends.rules.meaning import Understanding
 from hrtml_plugins.llm_backends.rules.scene import other
-from hrtml_plugins.llm_backends.rules.work import Work, counter_near, is_open
+from hrtml_plugins.llm_backends.rules.work import Work, counter_near, ids, is_open
 
 from hrtml_core.graph.revisions import AddSubtask, InsertHandoff, SetNotes, SetParents
 from hrtml_core.graph.subtask import Role, Subtask, TaskType
@@ -69,7 +69,7 @@ def _handoff_sources(item: str, w: Work) -> list[Subtask]:
     for s in w.graph.subtasks:
         if s.task_type != TaskType.GETTING or s.item != item or not is_open(s):
             continue
-        if w.tiles(s) == {"X"}:
+        if w.on_counters(s):
             continue  # already the taking side of a hand-off
         if _children(s, w):
             out.append(s)
@@ -83,7 +83,7 @@ def _children(s: Subtask, w: Work) -> list[Subtask]:
     if s.item == "dish":
         return [k for k in kids if k.task_type == TaskType.GETTING and k.item == "soup"]
     return [k for k in kids if k.task_type == TaskType.PUTTING and k.item == s.item
-            and w.tiles(k) != {"X"}]
+            and not w.on_counters(k)]
 
 
 def _dish_handoff(get: Subtask, counter: int, giver: Role | None, taker: Role | None,
@@ -134,7 +134,7 @@ def _route_counter(sources: list[int], dests: list[int], giver: Role, taker: Rol
     """
     best: tuple[int, ...] | None = None
     choice: int | None = None
-    for pid in w.ids("X"):
+    for pid in ids(w.layout.counters):
         if w.occupied(pid) or not w.both_reach(pid):
             continue
         first = _cheapest(w.costs.between(s, pid) for s in sources)
@@ -154,11 +154,11 @@ def _cheapest(values: Iterable[int | None]) -> int | None:
 
 
 def _goal_words(item: str, dests: list[int], w: Work) -> str:
-    tiles = {w.layout.positions[d].tile.value for d in dests}
+    where = [w.layout.positions[d] for d in dests]
     if item == "dish":
         return "to plate the soup"
-    if tiles == {"S"}:
+    if where and all(p.is_serving for p in where):
         return "to the serving window"
-    if tiles == {"P"}:
+    if where and all(p.is_pot for p in where):
         return "to the pot"
     return "on from there"

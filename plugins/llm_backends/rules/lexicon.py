@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Literal
 
 from hrtml_core.graph.subtask import ItemName, Role
+from hrtml_core.kitchen.layout import Tile
 
 ActionName = Literal["get", "put", "bring", "cook", "serve", "plate", "move", "pass", "use",
                      "do", "wait"]
@@ -74,14 +75,31 @@ DIRECTION_WORDS = {"left": "left", "right": "right", "up": "up", "down": "down",
 PLURAL = {"onion": "onions", "tomato": "tomatoes", "dish": "dishes", "soup": "soups"}
 ARTICLE = {"onion": "an onion", "tomato": "a tomato", "dish": "a dish", "soup": "the soup"}
 
-STATION_TILES: dict[str, str] = {
-    "pot": "P", "pots": "P", "window": "S", "onionbox": "O", "tomatobox": "T", "dishbox": "D",
-    "dispenser": "OTD", "dispensers": "OTD", "onion": "O", "onions": "O", "tomato": "T",
-    "tomatoes": "T", "tomatos": "T", "dish": "D", "dishes": "D", "plate": "D", "plates": "D",
-    "bowl": "D", "bowls": "D",
+Station = tuple[Tile, ...]
+"""The tile kinds a station word names, in a fixed order: "pot" one, "dispensers" three."""
+COUNTER: Station = (Tile.COUNTER,)
+POT: Station = (Tile.POT,)
+SERVING: Station = (Tile.SERVING,)
+ONIONS: Station = (Tile.ONION,)
+TOMATOES: Station = (Tile.TOMATO,)
+DISHES: Station = (Tile.DISH,)
+DISPENSERS: Station = (Tile.ONION, Tile.TOMATO, Tile.DISH)
+STATIONS: Station = (Tile.POT, Tile.SERVING, *DISPENSERS)
+"""Every interactable tile kind but the counter."""
+
+STATION_TILES: dict[str, Station] = {
+    "pot": POT, "pots": POT, "window": SERVING, "onionbox": ONIONS, "tomatobox": TOMATOES,
+    "dishbox": DISHES, "dispenser": DISPENSERS, "dispensers": DISPENSERS, "onion": ONIONS,
+    "onions": ONIONS, "tomato": TOMATOES, "tomatoes": TOMATOES, "tomatos": TOMATOES,
+    "dish": DISHES, "dishes": DISHES, "plate": DISHES, "plates": DISHES, "bowl": DISHES,
+    "bowls": DISHES,
 }
-TILE_WORD = {"X": "counter", "P": "pot", "S": "serving window", "O": "onion dispenser",
-             "T": "tomato dispenser", "D": "dish dispenser"}
+
+
+def station_word(station: Station | None) -> str:
+    """The name of a station of one tile kind ("pot", "onion dispenser"); else "station"."""
+    return station[0].kind if station and len(station) == 1 else "station"
+
 
 ID_KEYWORDS = (r"counters?|positions?|pos|spots?|tiles?|stations?|pots?|dispensers?|window"
                r"|ids?|numbers?|squares?|locations?|places?|onionbox|dishbox|tomatobox")

@@ -9,11 +9,22 @@ from __future__ import annotations
 from enum import StrEnum
 from typing import Literal
 
-from hrtml_plugins.llm_backends.rules.lexicon import PLURAL, SPECIFIC_ACTIONS, ActionName
+from hrtml_plugins.llm_backends.rules.lexicon import (
+    DISHES,
+    DISPENSERS,
+    ONIONS,
+    PLURAL,
+    POT,
+    SERVING,
+    SPECIFIC_ACTIONS,
+    TOMATOES,
+    ActionName,
+    Station,
+)
 from pydantic import BaseModel, Field
 
 from hrtml_core.graph.subtask import ItemName, Role, TaskType
-from hrtml_core.kitchen.layout import Cell
+from hrtml_core.kitchen.layout import Cell, Tile
 
 QueryType = Literal[0, 1, 2, 3]
 
@@ -57,8 +68,8 @@ class Assignment(BaseModel):
     who: Role
     items: list[ItemName] = Field(default_factory=list)
     actions: list[ActionName] = Field(default_factory=list)
-    stations: list[str] = Field(default_factory=list,
-                                description="Tile letters named without an item (P, S, ...).")
+    stations: list[Station] = Field(default_factory=list,
+                                    description="Tile kinds named without an item (a pot, ...).")
     everything: bool = False
     rest: bool = False
     """"you do the rest": every subtask nobody prefers yet."""
@@ -106,7 +117,7 @@ class Understanding(BaseModel):
     """How places were read (said back to the human in the reply)."""
 
 
-def describe_work(items: list[str], actions: list[str], stations: list[str] = (),
+def describe_work(items: list[str], actions: list[str], stations: list[Station] = (),
                   everything: bool = False, rest: bool = False) -> str:
     """A short phrase for the work meant: "get onions", "cook", "serve", "handle dishes"."""
     if everything:
@@ -130,16 +141,23 @@ def describe_work(items: list[str], actions: list[str], stations: list[str] = ()
     parts += [{"cook": "cook", "plate": "plate the soup", "serve": "serve"}[a] for a in other]
     if parts:
         return " and ".join(parts)
-    names = {"P": "the pot", "S": "serving", "D": "the dishes", "O": "the onions",
-             "T": "the tomatoes", "OTD": "the dispensers"}
-    return "take care of " + " and ".join(names.get(s, s) for s in dict.fromkeys(stations))
+    return "take care of " + " and ".join(
+        _STATION_WORK.get(s) or " and ".join(f"the {t.kind}" for t in s)
+        for s in dict.fromkeys(stations))
+
+
+_STATION_WORK: dict[Station, str] = {
+    POT: "the pot", SERVING: "serving", DISHES: "the dishes", ONIONS: "the onions",
+    TOMATOES: "the tomatoes", DISPENSERS: "the dispensers",
+}
+"""What taking care of a station is, in words."""
 
 
 def plural_items(items: list[str]) -> str:
     return " and ".join(PLURAL.get(i, i) for i in items)
 
 
-def matches(a: Assignment, task_type: TaskType, item: str | None, tiles: set[str]) -> bool:
+def matches(a: Assignment, task_type: TaskType, item: str | None, tiles: set[Tile]) -> bool:
     """Whether a subtask of this type, item and target tiles is what the assignment means.
 
     Items pick the subtasks of that item (dishes also the plating, which needs a
@@ -163,7 +181,8 @@ def matches(a: Assignment, task_type: TaskType, item: str | None, tiles: set[str
     if "cook" in other_acts:
         ok |= task_type == TaskType.OPERATING
     if "serve" in other_acts:
-        ok |= task_type == TaskType.PUTTING and item == "soup" and "S" in tiles
+        ok |= task_type == TaskType.PUTTING and item == "soup" \
+            and any(t.is_serving for t in tiles)
     if "plate" in other_acts:
         ok |= task_type == TaskType.GETTING and item == "soup"
     if item_acts:

@@ -79,7 +79,7 @@ def _human_goal_cells(w: Work) -> list[list[Cell]]:
         targets = [t for s in graph.ready() if s.preferred != "robot" and not s.temporary
                    for t in s.targets]
     if not targets:
-        targets = [p.id for p in w.layout.positions if p.tile.value != "X"]
+        targets = [p.id for p in w.layout.positions if not p.is_counter]
     return [[cell for cell, _ in w.costs.goal_states(t)] for t in dict.fromkeys(targets)]
 
 

@@ -11,11 +11,23 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from hrtml_plugins.llm_backends.rules.lexicon import ID_KEYWORDS, STATION_TILES, TILE_WORD
+from hrtml_plugins.llm_backends.rules.lexicon import (
+    COUNTER,
+    DISHES,
+    DISPENSERS,
+    ID_KEYWORDS,
+    ONIONS,
+    POT,
+    SERVING,
+    STATION_TILES,
+    STATIONS,
+    TOMATOES,
+    Station,
+)
 from hrtml_plugins.llm_backends.rules.scene import Scene
 
 from hrtml_core.graph.subtask import Role
-from hrtml_core.kitchen.layout import Cell, Layout
+from hrtml_core.kitchen.layout import Cell, Layout, Tile
 
 _SIDES = r"left|right|top|bottom|upper|lower|leftmost|rightmost|topmost|bottommost"
 _STATION_NOUNS = r"pots?|window|onionbox|tomatobox|dishbox|dispensers?"
@@ -58,10 +70,10 @@ _PLACE_PATTERNS: list[tuple[str, re.Pattern[str]]] = [
 ]
 """Place phrases, tried in this order; each match becomes a token ``@k``."""
 
-_KEYWORD_TILES: dict[str, str] = {
-    "counter": "X", "counters": "X", "pot": "P", "pots": "P", "window": "S",
-    "dispenser": "OTD", "dispensers": "OTD", "onionbox": "O", "tomatobox": "T",
-    "dishbox": "D", "station": "PSOTD", "stations": "PSOTD",
+_KEYWORD_TILES: dict[str, Station] = {
+    "counter": COUNTER, "counters": COUNTER, "pot": POT, "pots": POT, "window": SERVING,
+    "dispenser": DISPENSERS, "dispensers": DISPENSERS, "onionbox": ONIONS, "tomatobox": TOMATOES,
+    "dishbox": DISHES, "station": STATIONS, "stations": STATIONS,
 }
 
 
@@ -75,11 +87,11 @@ class Mention:
     keyword: str | None = None
     cell: Cell | None = None
     pid: int | None = None
-    station: str | None = None
+    station: Station | None = None
     side: str | None = None
     relation: str | None = None
     # resolution
-    tile: str | None = None
+    tile: Tile | None = None
     floor: Cell | None = None
     error: str | None = None
 
@@ -92,16 +104,26 @@ class Mention:
             return False
         if self.error:
             return self.keyword is not None and self.keyword.startswith("counter")
-        return self.tile == "X" or self.floor is not None
+        return self.on_counter or self.floor is not None
 
     @property
-    def kw_tiles(self) -> str:
-        """Tile letters the keyword before an id or cell allows ("counter 7": X)."""
-        return _KEYWORD_TILES.get(self.keyword or "", "")
+    def on_counter(self) -> bool:
+        """Resolved to a counter's position."""
+        return self.tile is not None and self.tile.is_counter
+
+    @property
+    def on_station(self) -> bool:
+        """Resolved to the position of a pot, a dispenser or the serving window."""
+        return self.tile is not None and not self.tile.is_counter
+
+    @property
+    def kw_tiles(self) -> Station:
+        """Tile kinds the keyword before an id or cell allows ("counter 7": a counter)."""
+        return _KEYWORD_TILES.get(self.keyword or "", ())
 
     @property
     def station_like(self) -> bool:
-        return self.kind == "at" or (self.tile is not None and self.tile != "X")
+        return self.kind == "at" or self.on_station
 
 
 def extract_places(text: str) -> tuple[str, list[Mention]]:
@@ -117,7 +139,7 @@ def extract_places(text: str) -> tuple[str, list[Mention]]:
                 mention.pid = int(g["n"])
             elif kind in ("near", "at"):
                 mention.relation = g.get("rel")
-                mention.station = STATION_TILES.get(g["st"], "")
+                mention.station = STATION_TILES.get(g["st"], ())
                 mention.side = g.get("side")
             mentions.append(mention)
             verb = g.get("verb") or ""
@@ -141,9 +163,9 @@ def _pick_side(positions: list[int], side: str | None, layout: Layout) -> list[i
     return [p for p in positions if key(p) == best]
 
 
-def station_positions(layout: Layout, tiles: str, side: str | None = None) -> list[int]:
+def station_positions(layout: Layout, tiles: Station, side: str | None = None) -> list[int]:
     """Ids of the stations of these tile kinds, narrowed by a side word."""
-    ids = [p.id for p in layout.positions if p.tile.value in tiles]
+    ids = [p.id for p in layout.positions if p.tile in tiles]
     return _pick_side(ids, side, layout)
 
 
@@ -156,7 +178,7 @@ def resolve(m: Mention, ctx: Scene) -> None:
                        f"and {layout.height} high)")
         elif m.cell in layout.position_at:
             pos = layout.position_at[m.cell]
-            m.pid, m.tile = pos.id, pos.tile.value
+            m.pid, m.tile = pos.id, pos.tile
         elif layout.is_free(m.cell):
             m.floor = m.cell
         else:
@@ -166,10 +188,9 @@ def resolve(m: Mention, ctx: Scene) -> None:
             m.error = (f"There is no position {m.pid} (ids run from 0 to "
                        f"{len(layout.positions) - 1})")
             return
-        m.tile = layout.positions[m.pid].tile.value
+        m.tile = layout.positions[m.pid].tile
     if m.kw_tiles and m.tile and m.tile not in m.kw_tiles and not m.error:
-        m.error = (f"Position {m.pid} is a {TILE_WORD[m.tile]}, not a "
-                   f"{TILE_WORD[m.kw_tiles[0]]}")
+        m.error = f"Position {m.pid} is a {m.tile.kind}, not a {m.kw_tiles[0].kind}"
 
 
 def nearest_counter(ctx: Scene, anchor: list[int] | None = None, near: Cell | None = None,
@@ -185,8 +206,8 @@ def nearest_counter(ctx: Scene, anchor: list[int] | None = None, near: Cell | No
     layout = ctx.layout
     best: tuple[float, ...] | None = None
     choice: int | None = None
-    for p in layout.positions:
-        if p.tile.value != "X" or p.id in exclude or ctx.occupied(p.id):
+    for p in layout.counters:
+        if p.id in exclude or ctx.occupied(p.id):
             continue
         if both and not ctx.both_reach(p.id):
             continue
@@ -215,7 +236,7 @@ def counter_for(m: Mention, ctx: Scene) -> tuple[int | None, str | None, str | N
     if m.error:
         return None, None, m.error
     if m.kind in ("cell", "id"):
-        if m.tile == "X":
+        if m.on_counter:
             if not ctx.both_reach(m.pid):  # type: ignore[arg-type]
                 return None, None, (f"Counter {m.pid} at {ctx.cell_text(m.pid)} is out of "
                                     f"reach for {_who_cannot(ctx, m.pid)}")  # type: ignore[arg-type]
@@ -228,10 +249,10 @@ def counter_for(m: Mention, ctx: Scene) -> tuple[int | None, str | None, str | N
                 return None, None, f"There is no counter both of us can reach near {m.floor}"
             return pid, (f"{m.floor} is floor, so I'll use counter {pid} at "
                          f"{ctx.cell_text(pid)}"), None
-        return None, None, (f"Position {m.pid} is a {TILE_WORD.get(m.tile or '', 'station')}, "
+        return None, None, (f"Position {m.pid} is a {m.tile.kind if m.tile else 'station'}, "
                             "not a counter")
     if m.kind == "near":
-        anchor = station_positions(ctx.layout, m.station or "", m.side)
+        anchor = station_positions(ctx.layout, m.station or (), m.side)
         if not anchor:
             return None, None, f"There is no {m.text.split()[-1]} in this kitchen"
         return nearest_counter(ctx, anchor=anchor), None, None

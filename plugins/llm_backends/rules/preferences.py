@@ -43,10 +43,9 @@ def preference(u: Understanding, w: Work) -> str:
 
 
 def _wanted(a: Assignment, s: Subtask, w: Work) -> bool:
-    tiles = w.tiles(s)
-    if tiles == {"X"} and not (a.counters or a.everything or a.rest):
+    if w.on_counters(s) and not (a.counters or a.everything or a.rest):
         return False  # hand-off nodes on counters only when a counter was named
-    return matches(a, s.task_type, s.item, tiles)
+    return matches(a, s.task_type, s.item, w.tiles(s))
 
 
 def _gerund(phrase: str) -> str:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hrtml_plugins.llm_backends.rules.clauses import Clause, doer_of, mention_list
-from hrtml_plugins.llm_backends.rules.lexicon import PLURAL, SPECIFIC_ACTIONS, TILE_WORD
+from hrtml_plugins.llm_backends.rules.lexicon import PLURAL, SERVING, SPECIFIC_ACTIONS, station_word
 from hrtml_plugins.llm_backends.rules.meaning import Intent, Understanding, plural_items
 from hrtml_plugins.llm_backends.rules.places import VIA_RELS, Mention, counter_for
 from hrtml_plugins.llm_backends.rules.scene import Scene, other
@@ -53,7 +53,7 @@ def read_handoff(message: str, clauses: list[Clause], mentions: list[Mention], c
         via_station = [m for m in places if m.kind == "at" and m.relation in VIA_RELS]
         if via_station and not counters:
             what = plural_items(c.items) or "items"
-            return (f"The {TILE_WORD.get(via_station[0].station or '', 'station')} is not a "
+            return (f"The {station_word(via_station[0].station)} is not a "
                     f"counter. Which counter should we use to pass the {what}?")
         items = list(c.items) or [it for o in others for it in o.items]
         found = True
@@ -94,8 +94,8 @@ def _guess_handoff_item(clauses: list[Clause], mentions: list[Mention],
                         ctx: Scene) -> list[ItemName]:
     """ "Put it there and I'll take it to the pot": the item is the recipe's only ingredient."""
     ingredients = ctx.ingredients()
-    to_window = any(m.station == "S" for c in clauses for m in mention_list(c, mentions)) or \
-        any("S" in c.stations for c in clauses)
+    to_window = any(m.station == SERVING for c in clauses for m in mention_list(c, mentions)) \
+        or any(SERVING in c.stations for c in clauses)
     if to_window:
         return ["soup"]
     if len(ingredients) == 1:

@@ -7,7 +7,7 @@ few steps one way; where to step aside to is left to `revise` (it needs the grap
 from __future__ import annotations
 
 from hrtml_plugins.llm_backends.rules.clauses import Clause, mention_list
-from hrtml_plugins.llm_backends.rules.lexicon import SPECIFIC_ACTIONS, TILE_WORD
+from hrtml_plugins.llm_backends.rules.lexicon import SPECIFIC_ACTIONS
 from hrtml_plugins.llm_backends.rules.meaning import Intent, Understanding
 from hrtml_plugins.llm_backends.rules.places import Mention, station_positions
 from hrtml_plugins.llm_backends.rules.scene import Scene
@@ -83,7 +83,7 @@ def _floor_for(m: Mention, ctx: Scene) -> tuple[Cell | None, str | None]:
         cell = _floor_next_to([m.pid], ctx)
         if cell is None:
             return None, f"Nobody can stand next to position {m.pid}. Where should I go?"
-        return cell, f"I'll stand next to the {TILE_WORD[m.tile or 'X']} at {cell}"
+        return cell, f"I'll stand next to the {m.tile.kind if m.tile else 'counter'} at {cell}"
     if m.kind in ("near", "at") and m.station:
         cell = _floor_next_to(station_positions(ctx.layout, m.station, m.side), ctx)
         return cell, None

@@ -20,6 +20,7 @@ from hrtml_plugins.llm_backends.rules.places import Mention
 from hrtml_plugins.llm_backends.rules.scene import Scene, other
 
 from hrtml_core.graph.subtask import TaskType
+from hrtml_core.kitchen.layout import Tile
 
 
 def read_preference(message: str, clauses: list[Clause], mentions: list[Mention],
@@ -47,7 +48,8 @@ def read_preference(message: str, clauses: list[Clause], mentions: list[Mention]
         stations = list(dict.fromkeys(c.stations))
         if not c.items and not set(c.actions) & SPECIFIC_ACTIONS:
             stations += [m.station for m in places if m.kind in ("at", "near") and m.station]
-            stations += [m.tile for m in places if m.tile and m.tile != "X" and not m.error]
+            stations += [(m.tile,) for m in places if m.tile is not None and m.on_station
+                         and not m.error]
         assignments.append(Assignment(
             who=who, items=c.items,
             actions=[a for a in c.actions if a in SPECIFIC_ACTIONS],
@@ -79,11 +81,11 @@ def read_preference(message: str, clauses: list[Clause], mentions: list[Mention]
 
 # -- contradictions -----------------------------------------------------------
 
-_CATEGORIES: tuple[tuple[TaskType, str | None, str], ...] = (
-    (TaskType.GETTING, "onion", "O"), (TaskType.PUTTING, "onion", "P"),
-    (TaskType.GETTING, "tomato", "T"), (TaskType.PUTTING, "tomato", "P"),
-    (TaskType.OPERATING, None, "P"), (TaskType.GETTING, "dish", "D"),
-    (TaskType.GETTING, "soup", "P"), (TaskType.PUTTING, "soup", "S"),
+_CATEGORIES: tuple[tuple[TaskType, str | None, Tile], ...] = (
+    (TaskType.GETTING, "onion", Tile.ONION), (TaskType.PUTTING, "onion", Tile.POT),
+    (TaskType.GETTING, "tomato", Tile.TOMATO), (TaskType.PUTTING, "tomato", Tile.POT),
+    (TaskType.OPERATING, None, Tile.POT), (TaskType.GETTING, "dish", Tile.DISH),
+    (TaskType.GETTING, "soup", Tile.POT), (TaskType.PUTTING, "soup", Tile.SERVING),
 )
 """The kinds of subtask of the standard graph: (type, item, tile of its targets)."""
 

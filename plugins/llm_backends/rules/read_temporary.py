@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from hrtml_plugins.llm_backends.rules.clauses import Clause, doer_of, mention_list
-from hrtml_plugins.llm_backends.rules.lexicon import ARTICLE, SPECIFIC_ACTIONS
+from hrtml_plugins.llm_backends.rules.lexicon import ARTICLE, POT, SERVING, SPECIFIC_ACTIONS
 from hrtml_plugins.llm_backends.rules.meaning import Intent, Understanding
 from hrtml_plugins.llm_backends.rules.places import Mention, counter_for, station_positions
 from hrtml_plugins.llm_backends.rules.scene import Scene
 
 from hrtml_core.graph.subtask import ItemName
+from hrtml_core.kitchen.layout import Tile
 
 
 def read_temporary(message: str, clauses: list[Clause], mentions: list[Mention], ctx: Scene,
@@ -44,7 +45,7 @@ def _temporary_from(message: str, c: Clause, places: list[Mention],
         return Understanding(message=message, query_type=3, intent=Intent.COOK,
                              targets=pots, **entities)
     if acts & {"serve", "plate"} or ("put" in acts and "soup" in c.items and
-                                     any(m.station == "S" for m in stations)):
+                                     any(m.station == SERVING for m in stations)):
         return Understanding(message=message, query_type=3, intent=Intent.SERVE, **entities)
     wants_delivery = "bring" in acts or bool(acts & {"get", "pass"} and c.to_me)
     if wants_delivery:
@@ -95,7 +96,7 @@ def _put_request(message: str, c: Clause, pots: list[int], counters: list[Mentio
                  errors: list[Mention], ctx: Scene, entities: dict) -> Understanding | str:
     """ "Put an onion in the pot", "put it down", "put a dish on counter 7"."""
     item = _one_item(c, ctx)
-    into_pot = bool(pots) or "P" in c.stations
+    into_pot = bool(pots) or POT in c.stations
     down = "drop" in c.tokens  # "put it down", "drop that"
     if errors:
         return f"{errors[0].error}. Where should I put {'the ' + item if item else 'it'}?"
@@ -144,10 +145,10 @@ def _first_counter(counters: list[Mention], ctx: Scene) -> tuple[int | None, lis
 def _pots_named(stations: list[Mention], c: Clause, ctx: Scene) -> list[int]:
     pots: list[int] = []
     for m in stations:
-        if m.pid is not None and m.tile == "P":
+        if m.pid is not None and m.tile is not None and m.tile.is_pot:
             pots.append(m.pid)
-        elif m.station and "P" in m.station:
-            pots += station_positions(ctx.layout, "P", m.side)
+        elif m.station and Tile.POT in m.station:
+            pots += station_positions(ctx.layout, POT, m.side)
     return list(dict.fromkeys(pots))
 
 

@@ -45,8 +45,7 @@ def find_handoff(s: Situation) -> Handoff | None:
     graph, costs, layout = s.graph, s.costs, s.layout
     if graph is None:
         return None
-    counters = [p.id for p in layout.positions
-                if p.tile.value == "X" and p.cell not in s.state.objects]
+    counters = [p.id for p in layout.counters if p.cell not in s.state.objects]
     cells = {"robot": s.state.chefs[s.robot].cell, "human": s.state.chefs[s.human].cell}
     already = {n.targets[0] for n in graph.subtasks
                if n.name.startswith("Put ") and "counter" in n.name}
@@ -56,7 +55,7 @@ def find_handoff(s: Situation) -> Handoff | None:
         if node.task_type != TaskType.GETTING or node.status == Status.SUCCESS or \
                 node.item not in ("onion", "tomato", "dish"):
             continue
-        if any(layout.positions[t].tile.value == "X" for t in node.targets):
+        if any(layout.positions[t].is_counter for t in node.targets):
             continue  # already taken from a counter
         kids = [k for k in graph.subtasks if node.id in k.parents
                 and k.task_type in (TaskType.PUTTING, TaskType.GETTING)]

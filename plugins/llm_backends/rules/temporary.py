@@ -12,7 +12,7 @@ from itertools import pairwise
 
 from hrtml_plugins.llm_backends.rules.lexicon import ARTICLE, PLURAL
 from hrtml_plugins.llm_backends.rules.meaning import Understanding
-from hrtml_plugins.llm_backends.rules.work import Work, counter_near
+from hrtml_plugins.llm_backends.rules.work import Work, counter_near, ids
 
 from hrtml_core.graph.revisions import AddEmergency, SetParents
 from hrtml_core.graph.subtask import Subtask, TaskType
@@ -59,16 +59,16 @@ def _drop_first(w: Work, keep: str | None = None) -> list[int]:
 
 def _robot_counter(w: Work, exclude: Iterable[int] = ()) -> int | None:
     skip = set(exclude)
-    options = [p for p in w.ids("X") if p not in skip and not w.occupied(p)
+    options = [p for p in ids(w.layout.counters) if p not in skip and not w.occupied(p)
                and w.reach("robot", p) is not None]
     return min(options, key=lambda p: (w.reach("robot", p), p)) if options else None
 
 
 def _sources(item: str, w: Work, exclude: Iterable[int] = ()) -> list[int]:
     """Where the robot can get the item: its dispensers and counters it lies on."""
-    tile = {"onion": "O", "tomato": "T", "dish": "D"}.get(item)
+    dispensers = w.layout.dispensers(item) if item in ("onion", "tomato", "dish") else ()
     skip = set(exclude)
-    found = ([p for p in w.ids(tile) if p not in skip] if tile else []) + \
+    found = [p for p in ids(dispensers) if p not in skip] + \
         [p for p in w.counters_holding(item) if p not in skip]
     reachable = [p for p in found if w.reach("robot", p) is not None]
     return reachable or found
@@ -190,7 +190,7 @@ def cook(u: Understanding, w: Work) -> str:
 
 
 def serve(u: Understanding, w: Work) -> str:
-    windows = w.ids("S")
+    windows = ids(w.layout.serving)
     if w.holding != "soup":
         steps = _get_steps("soup", w)
         if steps is None:

@@ -13,6 +13,7 @@ from hrtml_plugins.llm_backends.rules.scene import Scene
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.revisions import Revision
 from hrtml_core.graph.subtask import Role, Status, Subtask
+from hrtml_core.kitchen.layout import Position, Tile
 from hrtml_core.kitchen.state import Soup, item_name
 from hrtml_core.reasoning.requests import Situation
 
@@ -34,19 +35,25 @@ class Work(Scene):
         self.next_id += n
         return first
 
-    def tiles(self, s: Subtask) -> set[str]:
-        return {self.layout.positions[t].tile.value for t in s.targets}
+    def tiles(self, s: Subtask) -> set[Tile]:
+        return {self.layout.positions[t].tile for t in s.targets}
 
-    def ids(self, tile: str) -> list[int]:
-        return [p.id for p in self.layout.positions if p.tile.value == tile]
+    def on_counters(self, s: Subtask) -> bool:
+        """Whether a subtask is done at counters only (a hand-off's side)."""
+        return bool(s.targets) and all(self.layout.positions[t].is_counter for t in s.targets)
 
     def pots(self) -> list[tuple[int, Soup | None]]:
-        return [(pid, self.s.state.objects.get(self.layout.positions[pid].cell))  # type: ignore[misc]
-                for pid in self.ids("P")]
+        return [(p.id, self.s.state.objects.get(p.cell))  # type: ignore[misc]
+                for p in self.layout.pots]
 
     def counters_holding(self, item: str) -> list[int]:
-        return [pid for pid in self.ids("X")
-                if item_name(self.s.state.objects.get(self.layout.positions[pid].cell)) == item]
+        return [p.id for p in self.layout.counters
+                if item_name(self.s.state.objects.get(p.cell)) == item]
+
+
+def ids(positions: Iterable[Position]) -> list[int]:
+    """The ids of these positions, in their order (`ids(layout.counters)`)."""
+    return [p.id for p in positions]
 
 
 def is_open(s: Subtask) -> bool:
@@ -57,7 +64,7 @@ def is_open(s: Subtask) -> bool:
 def counter_near(w: Work, who: Role, exclude: Iterable[int] = ()) -> int | None:
     """The empty counter nearest to a chef that both chefs can reach."""
     skip = set(exclude)
-    options = [pid for pid in w.ids("X") if pid not in skip and not w.occupied(pid)
+    options = [pid for pid in ids(w.layout.counters) if pid not in skip and not w.occupied(pid)
                and w.both_reach(pid)]
     if not options:
         return None
