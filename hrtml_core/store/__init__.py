@@ -2,7 +2,8 @@
 
 - `schema`: the migrations (`MIGRATIONS`, `SCHEMA_VERSION`) and opening a file at its version;
 - `rows`: what is read back (`TrialRow`, `TickRow`, `Stored*`, `SurveyAnswer`);
-- `sqlite`: the `Store` (write trials as they run, read them back);
+- `sqlite`: the `Store`, which opens a file; it writes trials as they run (`writing`)
+  and reads them back (`reading`);
 - `queries`: aggregate read-only reads of a whole store (`trial_figures`, ...).
 
 The rows a trial writes (`TrialInfo`, `TickRecord`, `EventRow`, ...) belong
