@@ -3,7 +3,7 @@
 The executor sees only states, so `HumanWatch` keeps the last few cells of
 both chefs to tell a human walking toward the robot, pressing against it or
 mirroring its dodges. `Yielder` runs one yield at a time: it picks a refuge
-that leaves the human a way past (`choose_refuge`), walks there, stays a
+that leaves the human a way past (`_choose_refuge`), walks there, stays a
 moment and ends, then cools down so the robot does not oscillate between
 yielding and pushing.
 """
