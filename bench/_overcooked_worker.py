@@ -9,6 +9,13 @@ stdout. Commands:
   ``checkpoint_every`` steps and at the end.
 - ``trace``: replay the actions and return ``state.to_dict()`` after every step in a window
   (used to find the first step where two kitchens diverge).
+- ``record``: replay the actions and return, after every step, ``state.to_dict()`` and the
+  sparse and shaped rewards by agent, and every ``encode_every`` steps both players'
+  ``lossless_state_encoding`` (its nonzero cells as ``[x, y, layer, value]``), for the
+  env tests' golden data (bench/record_env_golden.py).
+- ``env``: time ``OvercookedEnv.step`` (``OvercookedEnv.from_mdp(mdp, horizon=...)``, reset
+  whenever it is done) over given joint actions, with and without
+  ``env.lossless_state_encoding_mdp(env.state)`` after each step (bench/env_throughput.py).
 - ``planner``: time ``MotionPlanner(mdp, counter_goals=[])`` construction (no pickle cache:
   the constructor itself never touches disk; only ``from_pickle_or_compute`` does), then the
   latency of ``get_plan(start, goal)`` and of ``min_cost_to_feature(start, [tile])`` over
@@ -37,6 +44,7 @@ warnings.filterwarnings("ignore")
 # Anything Overcooked-AI (or gym) prints on import must not pollute stdout.
 with contextlib.redirect_stdout(sys.stderr):
     from overcooked_ai_py.mdp.actions import Action, Direction
+    from overcooked_ai_py.mdp.overcooked_env import OvercookedEnv
     from overcooked_ai_py.mdp.overcooked_mdp import OvercookedGridworld, OvercookedState
     from overcooked_ai_py.planning.planners import MotionPlanner
 
@@ -61,12 +69,14 @@ def mdp_from_layout_text(name: str, layout_text: str) -> OvercookedGridworld:
     base_layout_params = ast.literal_eval(layout_text)
     grid = base_layout_params.pop("grid")
     base_layout_params["layout_name"] = name
-    if "start_state" in base_layout_params:
-        base_layout_params["start_state"] = OvercookedState.from_dict(
-            base_layout_params["start_state"]
-        )
+    # from_layout_name reads start_state before from_grid configures Recipe, so in a fresh
+    # process it raises "Recipe class must be configured": set it once the mdp is built.
+    start_state = base_layout_params.pop("start_state", None)
     grid = [layout_row.strip() for layout_row in grid.split("\n")]
-    return OvercookedGridworld.from_grid(grid, base_layout_params, {})
+    mdp = OvercookedGridworld.from_grid(grid, base_layout_params, {})
+    if start_state is not None:
+        mdp.start_state = OvercookedState.from_dict(start_state)
+    return mdp
 
 
 def jsonable(obj):
@@ -135,6 +145,71 @@ def cmd_trace(job):
         if i >= lo:
             states[str(i)] = jsonable(state.to_dict())
     return {"states": states}
+
+
+def nonzero_cells(encoding):
+    """A (width, height, layers) array as its nonzero cells, [x, y, layer, value]."""
+    return [[int(x), int(y), int(c), int(encoding[x, y, c])]
+            for x, y, c in zip(*encoding.nonzero())]
+
+
+def cmd_record(job):
+    out = {"layouts": {}}
+    for lay in job["layouts"]:
+        mdp = mdp_from_layout_text(lay["name"], lay["layout_file"])
+        horizon = int(lay.get("horizon", 400))
+        every = int(lay.get("encode_every", 20))
+        state = mdp.get_standard_start_state()
+        encodings = {"0": [nonzero_cells(e) for e in mdp.lossless_state_encoding(state, horizon)]}
+        steps = []
+        for t, ja in enumerate(to_oc_actions(lay["actions"]), start=1):
+            state, infos = mdp.get_state_transition(state, ja)
+            steps.append({"state": jsonable(state.to_dict()),
+                          "sparse_by_agent": list(infos["sparse_reward_by_agent"]),
+                          "shaped_by_agent": list(infos["shaped_reward_by_agent"])})
+            if t % every == 0:
+                encodings[str(t)] = [nonzero_cells(e)
+                                     for e in mdp.lossless_state_encoding(state, horizon)]
+        out["layouts"][lay["name"]] = {
+            "start_state": jsonable(mdp.get_standard_start_state().to_dict()),
+            "shape": [int(v) for v in mdp.get_lossless_state_encoding_shape()],
+            "steps": steps, "encodings": encodings}
+    return out
+
+
+def run_env(env, actions, encode):
+    env.reset()
+    step, encode_fn = env.step, env.lossless_state_encoding_mdp
+    for ja in actions:
+        if env.is_done():
+            env.reset()
+        step(ja)
+        if encode:
+            encode_fn(env.state)
+
+
+def cmd_env(job):
+    out = {"layouts": {}}
+    repeats = int(job.get("repeats", 3))
+    for lay in job["layouts"]:
+        name = lay["name"]
+        mdp = mdp_from_layout_text(name, lay["layout_file"])
+        env = OvercookedEnv.from_mdp(mdp, horizon=int(job.get("horizon", 400)), info_level=0)
+        actions = to_oc_actions(lay["actions"])
+        figures = {}
+        for encode in (False, True):
+            run_env(env, actions[:500], encode)  # warm-up (and the planner pickle written)
+            times = []
+            for _ in range(repeats):
+                gc.collect()
+                t0 = time.perf_counter()
+                run_env(env, actions, encode)
+                times.append(time.perf_counter() - t0)
+            log(f"{name}: encode={encode}: {len(actions) / min(times):,.0f} steps/s")
+            figures["encoded" if encode else "plain"] = {
+                "times_s": times, "best_s": min(times), "median_s": statistics.median(times)}
+        out["layouts"][name] = {"steps": len(actions), **figures}
+    return out
 
 
 def percentile(sorted_values, q):
@@ -228,7 +303,8 @@ def cmd_planner(job):
     return out
 
 
-COMMANDS = {"throughput": cmd_throughput, "trace": cmd_trace, "planner": cmd_planner}
+COMMANDS = {"throughput": cmd_throughput, "trace": cmd_trace, "planner": cmd_planner,
+            "record": cmd_record, "env": cmd_env}
 
 
 def main(argv):

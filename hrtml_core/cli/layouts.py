@@ -105,3 +105,10 @@ def show_layout(
                f"({lay.trial.ticks} ticks); pots hold {lay.rules.pot_capacity}; "
                f"partial credit {'on' if lay.rules.partial_credit else 'off'}")
     typer.echo("positions: " + ", ".join(f"{p.id} {p.kind} {p.cell}" for p in lay.positions))
+    if lay.start is not None:
+        from hrtml_core.kitchen.render import render_state
+        from hrtml_core.kitchen.rules import Kitchen
+
+        typer.echo("")
+        typer.echo("start state (objects placed):")
+        typer.echo(render_state(lay, Kitchen(lay).reset()))

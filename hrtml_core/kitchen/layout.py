@@ -12,10 +12,14 @@ from collections import Counter
 from dataclasses import dataclass, field
 from enum import StrEnum
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from hrtml_core.kitchen.seats import Seats
+
+if TYPE_CHECKING:
+    from hrtml_core.kitchen.start import StartState
 
 Cell = tuple[int, int]
 """A grid cell as (x, y): x to the right, y down, (0, 0) the top-left corner."""
@@ -214,6 +218,9 @@ class Layout:
     """Index of the robot's chef (0 or 1); the other one is the human."""
     description: str = ""
     source: str = "<memory>"
+    start: StartState | None = None
+    """Objects placed, facings and held items at the start (Overcooked-AI's `start_state`);
+    None: chefs on `starts` facing up, hands and counters empty."""
 
     @property
     def human(self) -> int:

@@ -1,8 +1,8 @@
 """Reading Overcooked-AI's `.layout` files (a Python dict literal) with their settings.
 
 Overcooked-AI layouts are read as they are, so its published layouts run
-here unchanged; what hrtml does not support (a `start_state`, unknown keys)
-is refused with the line it is on.
+here unchanged, a `start_state` (objects placed, as in `tutorial_1`) included;
+unknown keys are refused with the line they are on.
 """
 
 from __future__ import annotations
@@ -15,11 +15,13 @@ from pathlib import Path
 from hrtml_core.errors import LayoutError
 from hrtml_core.kitchen.layout import INGREDIENTS, Layout, Order, Rules, Tile, Trial, recipe_key
 from hrtml_core.kitchen.layout_checks import check_orders, parse_grid, row_lines
+from hrtml_core.kitchen.start import parse_start_state
 
 _OVERCOOKED_KEYS = {
     "grid", "start_all_orders", "start_bonus_orders", "rew_shaping_params", "onion_value",
     "tomato_value", "onion_time", "tomato_time", "cook_time", "delivery_reward",
     "recipe_values", "recipe_times", "num_items_for_soup", "order_bonus", "layout_name",
+    "start_state",
 }
 
 
@@ -56,9 +58,6 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
         return text[: m.start()].count("\n") + 1 if m else None
 
     for key in raw:
-        if key == "start_state":
-            raise LayoutError(source, "'start_state' is not supported", line_of(key),
-                              "layouts that start empty")
         if key not in _OVERCOOKED_KEYS:
             raise LayoutError(source, f"unknown key {key!r}", line_of(str(key)),
                               "one of " + ", ".join(sorted(_OVERCOOKED_KEYS)))
@@ -114,10 +113,6 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
             return sum(per_ingredient_value[i] for i in recipe)
         return 20
 
-    orders = [Order(ingredients=tuple(r), value=value_of(r), bonus=recipe_key(r) in bonus)
-              for r in menu]
-    check_orders(orders, terrain, capacity, source,
-                 [line_of("start_all_orders")] * len(orders))
     onion_t, tomato_t = raw.get("onion_time"), raw.get("tomato_time")
     rules = Rules(
         pot_capacity=capacity,
@@ -129,6 +124,21 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
         partial_credit=False,
         order_mode="menu",
     )
+    start = None
+    orders_line = line_of("start_all_orders")
+    if "start_state" in raw:
+        # The state's own orders decide what scores (Overcooked-AI reads state.all_orders).
+        orders_line = line_of("start_state")
+        start = parse_start_state(raw["start_state"], terrain, capacity, rules.soup_cook_time,
+                                  source, orders_line)
+        starts = start.starts
+        if start.orders:
+            menu = list(start.orders)
+        if start.bonus is not None:
+            bonus = {recipe_key(r) for r in start.bonus}
+    orders = [Order(ingredients=tuple(r), value=value_of(r), bonus=recipe_key(r) in bonus)
+              for r in menu]
+    check_orders(orders, terrain, capacity, source, [orders_line] * len(orders))
     return Layout(
         name=name or str(raw.get("layout_name") or Path(source).stem),
         terrain=terrain,
@@ -138,4 +148,5 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
         trial=Trial(seconds=100.0, tick_seconds=0.25),
         robot=0,
         source=source,
+        start=start,
     )

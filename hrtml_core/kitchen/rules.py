@@ -60,7 +60,14 @@ class Kitchen:
         self._pots = tuple(p.cell for p in layout.pots)
 
     def reset(self) -> KitchenState:
-        """The start state: both chefs on their starts facing up, hands and pots empty."""
+        """The start state: the layout's `start` if it has one, else both chefs on their
+        starts facing up, hands and pots empty."""
+        start = self.layout.start
+        if start is not None:
+            (a, b), (fa, fb), (ha, hb) = start.starts, start.facings, start.held
+            return KitchenState(chefs=(Chef(a, fa, ha), Chef(b, fb, hb)),
+                                objects=dict(start.objects), timestep=start.timestep,
+                                served=0, orders=self.layout.orders)
         a, b = self.layout.starts
         return KitchenState(chefs=(Chef(a, UP), Chef(b, UP)), objects={}, timestep=0, served=0,
                             orders=self.layout.orders)
