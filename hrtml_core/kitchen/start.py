@@ -67,6 +67,8 @@ def parse_start_state(raw: Any, terrain: tuple[str, ...], capacity: int,
             return Soup(ingredients)
         given = obj.get("cook_time")
         time = given if isinstance(given, int) and given >= 0 else cook_time(ingredients)
+        if tick > time:
+            raise fail(f"{what} has cooked {tick} of {time} ticks", "a cooking tick <= cook_time")
         return Soup(ingredients, tick, time)
 
     def item_of(obj: Any, what: str) -> Item:
