@@ -71,6 +71,15 @@ def register_human_models(register: Register) -> None:
 
 
 @hookspec
+def register_envs(register: Register) -> None:
+    """Register environments for learning agents (PettingZoo, Gymnasium) over the kitchen.
+
+    The factory takes the env's keyword arguments (``layout=...`` at least) and builds it; it
+    imports its optional libraries when called, so registering costs nothing.
+    """
+
+
+@hookspec
 def register_commands(app: typer.Typer) -> None:
     """Add commands to the ``hrtml`` Typer app.
 

@@ -31,6 +31,7 @@ DEFAULT_PLUGINS: tuple[str, ...] = (
     "hrtml_plugins.llm_backends",
     "hrtml_plugins.feedback_modes",
     "hrtml_plugins.humans",
+    "hrtml_plugins.envs",
     "hrtml_prompts",
 )
 
@@ -40,6 +41,7 @@ KINDS: dict[str, str] = {
     "llm_backend": "register_llm_backends",
     "prompt_set": "register_prompt_sets",
     "human_model": "register_human_models",
+    "env": "register_envs",
 }
 """Registry kind -> the hook that fills it."""
 

@@ -230,6 +230,10 @@ class EveryKind:
     def register_human_models(self, register: plugins.hookspecs.Register) -> None:
         register("test-human_model", object)
 
+    @hookimpl
+    def register_envs(self, register: plugins.hookspecs.Register) -> None:
+        register("test-env", object)
+
 
 @pytest.mark.parametrize("kind", list(plugins.KINDS))
 def test_every_kind_hook_fills_its_registry(kind: str) -> None:
