@@ -177,18 +177,21 @@ def cmd_record(job):
     return out
 
 
-def run_env(env, actions, encode):
-    env.reset()
+def run_env(env, actions, encode, regen=True):
+    env.reset(regen_mdp=regen)
     step, encode_fn = env.step, env.lossless_state_encoding_mdp
     for ja in actions:
         if env.is_done():
-            env.reset()
+            env.reset(regen_mdp=regen)
         step(ja)
         if encode:
             encode_fn(env.state)
 
 
 def cmd_env(job):
+    """Three ways: plain steps, steps + encoding, and steps + encoding with
+    ``reset(regen_mdp=False)``, which keeps the motion planner that ``step`` needs instead of
+    loading it again from its pickle after every reset (the default, and the gym wrapper's)."""
     out = {"layouts": {}}
     repeats = int(job.get("repeats", 3))
     for lay in job["layouts"]:
@@ -197,16 +200,17 @@ def cmd_env(job):
         env = OvercookedEnv.from_mdp(mdp, horizon=int(job.get("horizon", 400)), info_level=0)
         actions = to_oc_actions(lay["actions"])
         figures = {}
-        for encode in (False, True):
-            run_env(env, actions[:500], encode)  # warm-up (and the planner pickle written)
+        for label, encode, regen in (("plain", False, True), ("encoded", True, True),
+                                     ("encoded_kept_planner", True, False)):
+            run_env(env, actions[:500], encode, regen)  # warm-up (and the planner pickle)
             times = []
             for _ in range(repeats):
                 gc.collect()
                 t0 = time.perf_counter()
-                run_env(env, actions, encode)
+                run_env(env, actions, encode, regen)
                 times.append(time.perf_counter() - t0)
-            log(f"{name}: encode={encode}: {len(actions) / min(times):,.0f} steps/s")
-            figures["encoded" if encode else "plain"] = {
+            log(f"{name}: {label}: {len(actions) / min(times):,.0f} steps/s")
+            figures[label] = {
                 "times_s": times, "best_s": min(times), "median_s": statistics.median(times)}
         out["layouts"][name] = {"steps": len(actions), **figures}
     return out

@@ -29,7 +29,7 @@ from pathlib import Path
 BENCH_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH_DIR))
 
-from overcooked_env import ensure_venv, run_worker  # noqa: E402
+from overcooked_env import ensure_venv, run_worker
 
 WORKER = BENCH_DIR / "_overcooked_worker.py"
 TUTORIAL_SEED = 7

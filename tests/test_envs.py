@@ -13,18 +13,18 @@ import pytest
 pytest.importorskip("pettingzoo")
 pytest.importorskip("gymnasium")
 
-import gymnasium  # noqa: E402
-from gymnasium.utils.env_checker import check_env  # noqa: E402
-from hrtml_plugins.envs import KitchenGymEnv, KitchenParallelEnv  # noqa: E402
-from hrtml_plugins.envs.encoding import LOSSLESS_LAYERS  # noqa: E402
-from hrtml_plugins.envs.game import ACTION_INDEX, EnvError  # noqa: E402
-from hrtml_plugins.envs.single import ENV_ID  # noqa: E402
-from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
+import gymnasium
+from gymnasium.utils.env_checker import check_env
+from hrtml_plugins.envs import KitchenGymEnv, KitchenParallelEnv
+from hrtml_plugins.envs.encoding import LOSSLESS_LAYERS
+from hrtml_plugins.envs.game import ACTION_INDEX, EnvError
+from hrtml_plugins.envs.single import ENV_ID
+from pettingzoo.test import parallel_api_test, parallel_seed_test
 
-from hrtml_core.kitchen import builtin_layout_names  # noqa: E402
-from hrtml_core.kitchen.actions import LEFT, RIGHT, UP  # noqa: E402
-from hrtml_core.kitchen.render import render_state  # noqa: E402
-from hrtml_core.kitchen.state import Chef, Soup  # noqa: E402
+from hrtml_core.kitchen import builtin_layout_names
+from hrtml_core.kitchen.actions import LEFT, RIGHT, UP
+from hrtml_core.kitchen.render import render_state
+from hrtml_core.kitchen.state import Chef, Soup
 
 LAYOUTS = builtin_layout_names()
 DATA = Path(__file__).parent / "data"
@@ -107,7 +107,7 @@ def test_the_robot_partner_is_the_session_robot() -> None:
     total, truncated = 0.0, False
     rng = np.random.default_rng(0)
     while not truncated:
-        _, reward, _, truncated, info = env.step(int(rng.integers(6)))
+        _, reward, _, truncated, _ = env.step(int(rng.integers(6)))
         total += reward
         assert session.state == env.game.state
     assert total == session.score > 0  # the robot serves soups even with a random human
@@ -241,7 +241,7 @@ def test_policy_partner_sees_its_own_observation() -> None:
         return "interact"
 
     env = KitchenGymEnv(layout="cramped_room", partner=policy)
-    obs, _ = env.reset(seed=0)
+    env.reset(seed=0)
     _, _, _, _, info = env.step(0)
     assert info["partner_action"] == ACTION_INDEX["interact"]
     ours, theirs = env.game.encoder.encode(env.game.state)
@@ -269,3 +269,15 @@ def test_gymnasium_make_from_a_fresh_process() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "(7, 6, 26)"
+
+
+def test_the_docs_examples_run(capsys) -> None:
+    """docs/envs.md's random-policy examples, as written (the first is ten lines)."""
+    import re
+
+    text = (Path(__file__).parents[1] / "docs" / "envs.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", text, re.DOTALL)
+    assert len(blocks[0].strip().splitlines()) == 10
+    for block in blocks[:2]:
+        exec(compile(block, "docs/envs.md", "exec"), {})  # noqa: S102 - our own docs
+    assert "team score" in capsys.readouterr().out

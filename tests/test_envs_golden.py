@@ -16,12 +16,12 @@ import pytest
 
 pytest.importorskip("pettingzoo")
 
-from hrtml_plugins.envs.encoding import LOSSLESS_LAYERS  # noqa: E402
-from hrtml_plugins.envs.game import ACTION_INDEX  # noqa: E402
-from hrtml_plugins.envs.parallel import KitchenParallelEnv  # noqa: E402
+from hrtml_plugins.envs.encoding import LOSSLESS_LAYERS
+from hrtml_plugins.envs.game import ACTION_INDEX
+from hrtml_plugins.envs.parallel import KitchenParallelEnv
 
-from hrtml_core.compat.overcooked_ai import to_overcooked_dict  # noqa: E402
-from hrtml_core.kitchen.layout_overcooked import parse_overcooked  # noqa: E402
+from hrtml_core.compat.overcooked_ai import to_overcooked_dict
+from hrtml_core.kitchen.layout_overcooked import parse_overcooked
 
 DATA = Path(__file__).parent / "data"
 GOLDEN = sorted((DATA / "golden").glob("*.json"))

@@ -31,13 +31,14 @@ LOSSLESS_LAYERS: tuple[str, ...] = (
 """Overcooked-AI's layer order ("self" is the observing chef, its `primary_agent_idx`)."""
 
 _L = {name: i for i, name in enumerate(LOSSLESS_LAYERS)}
-_SWAP = np.array([1, 0, 6, 7, 8, 9, 2, 3, 4, 5, *range(10, 26)])
-"""Chef 1's planes from chef 0's: swap the two players' location and orientation planes."""
 _DIR = {d: i for i, d in enumerate(DIRECTIONS)}  # north, south, east, west, as Overcooked-AI
 _TERRAIN_LAYER = {Tile.POT: "pot_loc", Tile.COUNTER: "counter_loc", Tile.ONION: "onion_disp_loc",
                   Tile.TOMATO: "tomato_disp_loc", Tile.DISH: "dish_disp_loc",
                   Tile.SERVING: "serve_loc"}
 _ITEM_LAYER = {"dish": _L["dishes"], "onion": _L["onions"], "tomato": _L["tomatoes"]}
+_ONIONS_IN_POT, _TOMATOES_IN_POT = _L["onions_in_pot"], _L["tomatoes_in_pot"]
+_ONIONS_IN_SOUP, _TOMATOES_IN_SOUP = _L["onions_in_soup"], _L["tomatoes_in_soup"]
+_COOK_LEFT, _DONE, _URGENCY = _L["soup_cook_time_remaining"], _L["soup_done"], _L["urgency"]
 URGENCY_TICKS = 40
 """Overcooked-AI's urgency plane is all ones when fewer than 40 ticks are left."""
 
@@ -63,6 +64,7 @@ class LosslessEncoder:
         for pos in layout.positions:
             base[pos.x, pos.y, _L[_TERRAIN_LAYER[pos.tile]]] = 1
         self._base = base
+        self._stride = (base.shape[1] * base.shape[2], base.shape[2])  # flat offset of (x, y)
         self._pots = frozenset(p.cell for p in layout.pots)
         high = np.ones(self.shape, dtype=DTYPE)
         cap = layout.rules.pot_capacity
@@ -73,43 +75,57 @@ class LosslessEncoder:
         self.high = high
 
     def encode(self, state: KitchenState) -> tuple[np.ndarray, np.ndarray]:
-        """(chef 0's planes, chef 1's planes)."""
-        enc = self._base.copy()
+        """(chef 0's planes, chef 1's planes): the terrain copied, the rest written at once."""
+        stride = self._stride
         c0, c1 = state.chefs
-        (x0, y0), (x1, y1) = c0.cell, c1.cell
-        enc[x0, y0, 0] = 1
-        enc[x1, y1, 1] = 1
-        enc[x0, y0, 2 + _DIR[c0.facing]] = 1
-        enc[x1, y1, 6 + _DIR[c1.facing]] = 1
+        i0 = (c0.cell[0] * stride[0] + c0.cell[1] * stride[1])
+        i1 = (c1.cell[0] * stride[0] + c1.cell[1] * stride[1])
+        d0, d1 = _DIR[c0.facing], _DIR[c1.facing]
+        # Planes of chef 0's view; chef 1's view swaps the two players' planes.
+        idx0 = [i0, i1 + 1, i0 + 2 + d0, i1 + 6 + d1]
+        idx1 = [i1, i0 + 1, i1 + 2 + d1, i0 + 6 + d0]
+        vals = [1, 1, 1, 1]
+        shared_idx: list[int] = []
+        shared_vals: list[int] = []
         pots = self._pots
         for (x, y), item in state.objects.items():
-            self._object(enc, x, y, item, (x, y) in pots)
-        for chef in (c0, c1):
+            self._object(shared_idx, shared_vals, x * stride[0] + y * stride[1], item,
+                         (x, y) in pots)
+        for chef, base in ((c0, i0), (c1, i1)):
             if chef.held is not None:
-                self._object(enc, chef.cell[0], chef.cell[1], chef.held, False)
+                self._object(shared_idx, shared_vals, base, chef.held, False)
+        enc0, enc1 = self._base.copy(), self._base.copy()
+        np.put(enc0, idx0 + shared_idx, vals + shared_vals)
+        np.put(enc1, idx1 + shared_idx, vals + shared_vals)
         if self.horizon - state.timestep < URGENCY_TICKS:
-            enc[:, :, _L["urgency"]] = 1
-        return enc, enc[:, :, _SWAP]
+            enc0[:, :, _URGENCY] = 1
+            enc1[:, :, _URGENCY] = 1
+        return enc0, enc1
 
     @staticmethod
-    def _object(enc: np.ndarray, x: int, y: int, item, in_pot: bool) -> None:
+    def _object(idx: list[int], vals: list[int], at: int, item, in_pot: bool) -> None:
+        """Write one object's planes at flat offset `at` (objects never share a cell)."""
         if type(item) is str:
-            enc[x, y, _ITEM_LAYER[item]] += 1
+            idx.append(at + _ITEM_LAYER[item])
+            vals.append(1)
             return
         onions = item.ingredients.count("onion")
         tomatoes = len(item.ingredients) - onions
         if in_pot and item.cooking_tick < 0:
-            enc[x, y, _L["onions_in_pot"]] += onions
-            enc[x, y, _L["tomatoes_in_pot"]] += tomatoes
+            idx += (at + _ONIONS_IN_POT, at + _TOMATOES_IN_POT)
+            vals += (onions, tomatoes)
             return
-        enc[x, y, _L["onions_in_soup"]] += onions
-        enc[x, y, _L["tomatoes_in_soup"]] += tomatoes
+        idx += (at + _ONIONS_IN_SOUP, at + _TOMATOES_IN_SOUP)
+        vals += (onions, tomatoes)
         if in_pot:
-            enc[x, y, _L["soup_cook_time_remaining"]] += item.cook_time - item.cooking_tick
+            idx.append(at + _COOK_LEFT)
+            vals.append(item.cook_time - item.cooking_tick)
             if item.cooking_tick >= item.cook_time:
-                enc[x, y, _L["soup_done"]] += 1
+                idx.append(at + _DONE)
+                vals.append(1)
         else:  # out of a pot a soup counts as cooked, 0 ticks left
-            enc[x, y, _L["soup_done"]] += 1
+            idx.append(at + _DONE)
+            vals.append(1)
 
 
 _HELD = {None: 0, "onion": 1, "tomato": 2, "dish": 3}  # a soup is 4

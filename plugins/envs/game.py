@@ -15,6 +15,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+from hrtml_plugins.envs.encoding import FlatEncoder, LosslessEncoder
+from hrtml_plugins.envs.picture import Painter
+from hrtml_plugins.envs.shaping import Shaper
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.kitchen.layout import Layout
@@ -22,9 +25,6 @@ from hrtml_core.kitchen.layout_files import load_layout
 from hrtml_core.kitchen.render import render_state
 from hrtml_core.kitchen.rules import Kitchen
 from hrtml_core.kitchen.state import KitchenState, StepResult
-from hrtml_plugins.envs.encoding import FlatEncoder, LosslessEncoder
-from hrtml_plugins.envs.picture import Painter
-from hrtml_plugins.envs.shaping import Shaper
 
 ENV_ACTIONS: tuple[str, ...] = ("up", "down", "right", "left", "stay", "interact")
 """Action index -> name, Overcooked-AI's order."""
@@ -91,9 +91,6 @@ class Game:
     def space_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return self.encoder.low, self.encoder.high
 
-    def reward_bounds(self) -> tuple[float, float]:
-        return -np.inf, np.inf
-
     def reset(self) -> KitchenState:
         self.state = self.kitchen.reset()
         return self.state
@@ -107,11 +104,6 @@ class Game:
         result = self.kitchen.step(before, joint)
         self.state = result.state
         return result, self.shaper.rewards(before, result.events)
-
-    def advance(self, before: KitchenState, result: StepResult) -> tuple[float, float]:
-        """Take a step someone else made (a Session did): the state and its shaped reward."""
-        self.state = result.state
-        return self.shaper.rewards(before, result.events)
 
     def observe(self) -> tuple[np.ndarray, np.ndarray]:
         """Chef 0's and chef 1's observations of the current state."""

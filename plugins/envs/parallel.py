@@ -14,19 +14,19 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium
+from hrtml_plugins.envs.game import ENV_ACTIONS, EnvError, Game, action_name
 from pettingzoo import ParallelEnv
 
 from hrtml_core.kitchen.layout import Layout
-from hrtml_plugins.envs.game import ENV_ACTIONS, EnvError, Game, action_name
 
 
 class KitchenParallelEnv(ParallelEnv):
     """Both chefs as PettingZoo agents; see docs/envs.md for observations and rewards."""
 
-    metadata = {"name": "hrtml_kitchen_v0", "render_modes": ["ansi", "rgb_array"],
+    metadata: ClassVar[dict[str, Any]] = {"name": "hrtml_kitchen_v0", "render_modes": ["ansi", "rgb_array"],
                 "render_fps": 4, "is_parallelizable": True}
 
     def __init__(self, layout: str | Path | Layout = "easy", horizon: int | None = None, *,

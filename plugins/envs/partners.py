@@ -22,12 +22,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from hrtml_plugins.envs.game import ENV_ACTIONS, EnvError, Game, action_name
+
 from hrtml_core.framework.humans import HumanView, RobotMessage
 from hrtml_core.framework.records import TickRecord, TrialInfo
 from hrtml_core.framework.session import MAX_QUESTION_WAIT, Session, SessionConfig
 from hrtml_core.kitchen.state import StepResult
 from hrtml_core.plugins import HrtmlPluginManager
-from hrtml_plugins.envs.game import ENV_ACTIONS, EnvError, Game, action_name
 
 FIXED_POLICIES = ("random", "stay")
 

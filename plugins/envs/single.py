@@ -13,15 +13,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium
 import numpy as np
+from hrtml_plugins.envs.game import ENV_ACTIONS, EnvError, Game, action_name, choose
+from hrtml_plugins.envs.partners import FIXED_POLICIES, PolicyPartner, SessionPartner
 
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.plugins import HrtmlPluginManager, get_plugin_manager
-from hrtml_plugins.envs.game import ENV_ACTIONS, EnvError, Game, action_name, choose
-from hrtml_plugins.envs.partners import FIXED_POLICIES, PolicyPartner, SessionPartner
 
 ENV_ID = "hrtml/Kitchen-v0"
 
@@ -29,7 +29,7 @@ ENV_ID = "hrtml/Kitchen-v0"
 class KitchenGymEnv(gymnasium.Env):
     """One learner chef against a partner; see docs/envs.md."""
 
-    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
 
     def __init__(self, layout: str | Path | Layout = "easy", horizon: int | None = None, *,
                  partner: str | Callable[[Any], Any] = "robot", learner: str | None = None,
