@@ -45,8 +45,8 @@ OPTIONAL: dict[str, tuple[str, ...]] = {
     "websockets": (),
     "playwright": (),
     "ray": (),
-    "pettingzoo": (),
-    "gymnasium": (),
+    "pettingzoo": ("plugins/envs/parallel.py",),
+    "gymnasium": ("plugins/envs/parallel.py", "plugins/envs/single.py"),
 }
 """Optional library -> the modules allowed to import it at their top level (imports inside
 functions are how every other module reaches them)."""
