@@ -35,12 +35,14 @@ def percentile(values: list[float], q: float) -> float:
 def _server(conn, db: str, seconds: float) -> None:
     import uvicorn
 
+    from hrtml_core.plugins import get_plugin_manager
     from hrtml_core.web.app import play_server
     from hrtml_core.web.messages import MAX_FRAME_BYTES
     from hrtml_core.web.server import bind, create_app
 
-    config, _ = play_server(layout="easy", mode="active", llm="rules", planner="greedy-dfs",
-                            seconds=seconds, host="127.0.0.1", port=0, db=db)
+    config, _ = play_server(get_plugin_manager(), layout="easy", mode="active", llm="rules",
+                            planner="greedy-dfs", seconds=seconds, host="127.0.0.1", port=0,
+                            db=db)
     games: list = []
     make = config.worker
 
