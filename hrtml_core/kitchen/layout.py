@@ -12,8 +12,9 @@ from collections import Counter
 from dataclasses import dataclass, field
 from enum import StrEnum
 from functools import cached_property
+from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hrtml_core.kitchen.seats import Seats
 
@@ -21,6 +22,24 @@ Cell = tuple[int, int]
 """A grid cell as (x, y): x to the right, y down, (0, 0) the top-left corner."""
 
 INGREDIENTS: tuple[str, ...] = ("onion", "tomato")
+
+# Bounds of a layout's settings (docs/layout-format.md): beyond them a kitchen is a
+# typo or an attack (a trial of 1e308 s, ticks of 1e-300 s), not an experiment.
+MAX_POINTS = 1_000_000
+"""Most points an order (or one ingredient of it) may be worth."""
+MAX_COOK_TICKS = 10_000
+"""Longest cook time, in ticks."""
+MAX_ORDER_BONUS = 100
+"""Largest bonus multiplier."""
+MAX_TRIAL_SECONDS = 3600.0
+"""Longest trial: one hour."""
+MIN_TICK_SECONDS = 0.01
+MAX_TICK_SECONDS = 10.0
+MAX_GRID_SIDE = 100
+"""Widest and tallest grid, in cells (the per-tick work grows with the kitchen's size:
+bench/layout_size.py measures it)."""
+MAX_TICKS = 100_000
+"""Most ticks a trial may have (seconds / tick_seconds)."""
 
 
 class Tile(StrEnum):
@@ -140,7 +159,7 @@ class Order(BaseModel):
     model_config = ConfigDict(frozen=True)
 
     ingredients: tuple[str, ...]
-    value: int = Field(ge=0)
+    value: int = Field(ge=0, le=MAX_POINTS)
     bonus: bool = False
 
     @property
@@ -155,6 +174,10 @@ class Order(BaseModel):
         return " + ".join(parts)
 
 
+CookTicks = Annotated[int, Field(ge=0, le=MAX_COOK_TICKS)]
+Points = Annotated[int, Field(ge=0, le=MAX_POINTS)]
+
+
 class Rules(BaseModel):
     """Scoring and cooking settings.
 
@@ -167,10 +190,10 @@ class Rules(BaseModel):
     model_config = ConfigDict(frozen=True)
 
     pot_capacity: int = Field(default=3, ge=1, le=3)
-    cook_time: int = Field(default=20, ge=0)
-    ingredient_cook_times: dict[str, int] | None = None
-    recipe_cook_times: dict[tuple[str, ...], int] = Field(default_factory=dict)
-    order_bonus: int = Field(default=2, ge=0)
+    cook_time: int = Field(default=20, ge=0, le=MAX_COOK_TICKS)
+    ingredient_cook_times: dict[str, CookTicks] | None = None
+    recipe_cook_times: dict[tuple[str, ...], CookTicks] = Field(default_factory=dict)
+    order_bonus: int = Field(default=2, ge=0, le=MAX_ORDER_BONUS)
     partial_credit: bool = False
     order_mode: str = Field(default="menu", pattern="^(menu|queue)$")
     """"menu": any listed recipe scores (Overcooked-AI); "queue": the orders
@@ -188,10 +211,21 @@ class Rules(BaseModel):
 class Trial(BaseModel):
     """The trial clock: how long a game lasts and how long a tick is."""
 
-    model_config = ConfigDict(frozen=True)
+    model_config = ConfigDict(frozen=True, allow_inf_nan=False)
 
-    seconds: float = Field(default=60.0, gt=0)
-    tick_seconds: float = Field(default=0.25, gt=0)
+    seconds: float = Field(default=60.0, gt=0, le=MAX_TRIAL_SECONDS)
+    tick_seconds: float = Field(default=0.25, ge=MIN_TICK_SECONDS, le=MAX_TICK_SECONDS)
+
+    @model_validator(mode="after")
+    def _some_ticks(self) -> Trial:
+        ticks = self.seconds / self.tick_seconds
+        if round(ticks) < 1:
+            raise ValueError(f"a trial of {self.seconds:g} s has no tick of {self.tick_seconds:g} s"
+                             " (seconds must be at least tick_seconds)")
+        if ticks > MAX_TICKS:
+            raise ValueError(f"{self.seconds:g} s of {self.tick_seconds:g} s ticks is "
+                             f"{ticks:.0f} ticks, more than {MAX_TICKS}")
+        return self
 
     @property
     def ticks(self) -> int:

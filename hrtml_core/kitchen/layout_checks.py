@@ -9,10 +9,37 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from pydantic import ValidationError
+
 from hrtml_core.errors import LayoutError
-from hrtml_core.kitchen.layout import INGREDIENTS, Cell, Order, Tile
+from hrtml_core.kitchen.layout import INGREDIENTS, MAX_GRID_SIDE, Cell, Order, Tile
 
 GRID_CHARS = set(" XPOTDS12")
+
+
+def validation_error(error: ValidationError, source: str, line: int | None,
+                     what: str | None = None) -> LayoutError:
+    """The first problem pydantic found, as a LayoutError naming the key, its value and
+    what was expected ("cook_time is 'soon' (expected a valid integer)")."""
+    first = error.errors()[0]
+    loc = first["loc"]
+    key = what or ".".join(str(p + 1) if isinstance(p, int) else str(p) for p in loc)
+    msg = str(first["msg"])
+    for prefix in ("Input should be ", "Value error, "):
+        if msg.startswith(prefix):
+            msg = msg[len(prefix):]
+    if first["type"] == "missing":
+        return LayoutError(source, f"{key} is missing", line, "see docs/layout-format.md")
+    if first["type"] == "extra_forbidden":
+        return LayoutError(source, f"unknown key {key}", line, "see docs/layout-format.md")
+    if first["type"] in ("value_error", "assertion_error"):
+        return LayoutError(source, f"{key}: {msg}", line)
+    if msg.startswith(("greater", "less")):
+        msg = "a number " + msg
+    msg = msg.replace("a valid integer", "an integer")
+    shown = repr(first.get("input"))
+    shown = shown if len(shown) <= 40 else shown[:37] + "..."
+    return LayoutError(source, f"{key} is {shown}", line, msg)
 
 
 def row_lines(text: str, rows: Sequence[str], after_line: int) -> list[int | None]:
@@ -42,6 +69,11 @@ def parse_grid(
     if not rows:
         raise LayoutError(source, "the grid is empty", expected="rows of tile characters")
     width = len(rows[0])
+    if width > MAX_GRID_SIDE or len(rows) > MAX_GRID_SIDE:
+        raise LayoutError(source, f"the grid is {max(len(r) for r in rows)}x{len(rows)} cells",
+                          lines[0] if lines else None,
+                          f"at most {MAX_GRID_SIDE}x{MAX_GRID_SIDE}, the largest kitchen "
+                          "hrtml plays")
     starts: dict[str, list[Cell]] = {"1": [], "2": []}
     for y, row in enumerate(rows):
         line = lines[y] if y < len(lines) else None

@@ -24,15 +24,24 @@ def builtin_layout_names() -> list[str]:
     return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
-def parse_layout(text: str, source: str, name: str | None = None) -> Layout:
+MAX_FILE_BYTES = 1_000_000
+"""Largest layout file read (the largest grid accepted is far smaller)."""
+
+
+def parse_layout(text: str, source: str, name: str | None = None, *,
+                 allow_unsolvable: bool = False) -> Layout:
     """Parse layout text, choosing the format from the source's suffix."""
     if source.endswith(".layout"):
-        return parse_overcooked(text, source, name)
-    return parse_native(text, source, name)
+        return parse_overcooked(text, source, name, allow_unsolvable=allow_unsolvable)
+    return parse_native(text, source, name, allow_unsolvable=allow_unsolvable)
 
 
-def load_layout(name_or_path: str | Path) -> Layout:
-    """A built-in layout by name, or a `.toml` / `.layout` file by path."""
+def load_layout(name_or_path: str | Path, *, allow_unsolvable: bool = False) -> Layout:
+    """A built-in layout by name, or a `.toml` / `.layout` file by path.
+
+    A kitchen whose orders the chefs cannot make is refused unless
+    `allow_unsolvable` (or the TOML file's `allow_unsolvable = true`).
+    """
     text_name = str(name_or_path)
     if text_name in builtin_layout_names():
         res = resources.files(_BUILTIN_PACKAGE) / f"{text_name}.toml"
@@ -46,7 +55,11 @@ def load_layout(name_or_path: str | Path) -> Layout:
         raise LayoutError(str(path), f"unknown layout format {path.suffix!r}",
                           expected="a .toml (hrtml) or .layout (Overcooked-AI) file")
     try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise LayoutError(str(path), f"the file is {size} bytes",
+                              expected=f"a layout file of at most {MAX_FILE_BYTES} bytes")
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise LayoutError(str(path), f"cannot read the file: {exc}") from None
-    return parse_layout(text, str(path))
+    return parse_layout(text, str(path), allow_unsolvable=allow_unsolvable)

@@ -11,16 +11,61 @@ import ast
 import itertools
 import re
 from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from hrtml_core.errors import LayoutError
-from hrtml_core.kitchen.layout import INGREDIENTS, Layout, Order, Rules, Tile, Trial, recipe_key
-from hrtml_core.kitchen.layout_checks import check_orders, parse_grid, row_lines
+from hrtml_core.kitchen.layout import (
+    INGREDIENTS,
+    MAX_ORDER_BONUS,
+    CookTicks,
+    Layout,
+    Order,
+    Points,
+    Rules,
+    Tile,
+    Trial,
+    recipe_key,
+)
+from hrtml_core.kitchen.layout_checks import check_orders, parse_grid, row_lines, validation_error
+from hrtml_core.kitchen.layout_reach import check_solvable
 
 _OVERCOOKED_KEYS = {
     "grid", "start_all_orders", "start_bonus_orders", "rew_shaping_params", "onion_value",
     "tomato_value", "onion_time", "tomato_time", "cook_time", "delivery_reward",
     "recipe_values", "recipe_times", "num_items_for_soup", "order_bonus", "layout_name",
 }
+
+
+_Int = Annotated[int, Field(strict=True)]  # Overcooked-AI's settings are ints: not "5", 1.5, True
+
+
+class _OrderEntry(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    ingredients: list[Literal["onion", "tomato"]]
+
+
+class _OvercookedFile(BaseModel):
+    """The types of an Overcooked-AI layout's keys (their names are checked before)."""
+
+    model_config = ConfigDict(extra="allow", strict=True)
+
+    grid: str
+    start_all_orders: list[_OrderEntry] | None = None
+    start_bonus_orders: list[_OrderEntry] | None = None
+    rew_shaping_params: dict[str, Any] | None = None
+    onion_value: Annotated[Points, Field(strict=True)] | None = None
+    tomato_value: Annotated[Points, Field(strict=True)] | None = None
+    onion_time: Annotated[CookTicks, Field(strict=True)] | None = None
+    tomato_time: Annotated[CookTicks, Field(strict=True)] | None = None
+    cook_time: Annotated[CookTicks, Field(strict=True)] | None = None
+    delivery_reward: Annotated[Points, Field(strict=True)] | None = None
+    recipe_values: list[Annotated[Points, Field(strict=True)]] | None = None
+    recipe_times: list[Annotated[CookTicks, Field(strict=True)]] | None = None
+    num_items_for_soup: Annotated[_Int, Field(ge=1, le=3)] = 3
+    order_bonus: Annotated[_Int, Field(ge=0, le=MAX_ORDER_BONUS)] = 2
+    layout_name: str | None = None
 
 
 def all_recipes(capacity: int) -> list[tuple[str, ...]]:
@@ -32,7 +77,8 @@ def all_recipes(capacity: int) -> list[tuple[str, ...]]:
     ]
 
 
-def parse_overcooked(text: str, source: str = "<text>", name: str | None = None) -> Layout:
+def parse_overcooked(text: str, source: str = "<text>", name: str | None = None, *,
+                     allow_unsolvable: bool = False) -> Layout:
     """Parse an Overcooked-AI `.layout` file (a Python dict literal) with its settings.
 
     Values and cook times follow Overcooked-AI's precedence: delivery_reward,
@@ -41,6 +87,9 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
     """
     try:
         raw = ast.literal_eval(text)
+    except (RecursionError, MemoryError):
+        raise LayoutError(source, "nested too deeply to read", None,
+                          "an Overcooked-AI layout dict") from None
     except SyntaxError as exc:
         raise LayoutError(source, f"not a Python dict literal: {exc.msg}", exc.lineno,
                           "an Overcooked-AI layout dict") from None
@@ -62,24 +111,19 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
         if key not in _OVERCOOKED_KEYS:
             raise LayoutError(source, f"unknown key {key!r}", line_of(str(key)),
                               "one of " + ", ".join(sorted(_OVERCOOKED_KEYS)))
-    grid = raw.get("grid")
-    if not isinstance(grid, str):
+    if not isinstance(raw.get("grid"), str):
         raise LayoutError(source, "no 'grid' string", line_of("grid"), "a 'grid' key")
-    rows = [row.strip() for row in grid.split("\n")]
+    try:
+        data = _OvercookedFile.model_validate(raw)
+    except ValidationError as exc:
+        key = str(exc.errors()[0]["loc"][0])
+        raise validation_error(exc, source, line_of(key)) from None
+    rows = [row.strip() for row in data.grid.split("\n")]
     terrain, starts = parse_grid(rows, source, row_lines(text, rows, line_of("grid") or 1))
-
-    capacity = raw.get("num_items_for_soup", 3)
-    if not isinstance(capacity, int) or not 1 <= capacity <= 3:
-        raise LayoutError(source, f"num_items_for_soup is {capacity!r}",
-                          line_of("num_items_for_soup"), "1, 2 or 3")
+    capacity = data.num_items_for_soup
 
     def recipes_of(key: str) -> list[tuple[str, ...]]:
-        value = raw.get(key) or []
-        try:
-            return [tuple(o["ingredients"]) for o in value]
-        except (TypeError, KeyError):
-            raise LayoutError(source, f"{key} is malformed", line_of(key),
-                              'a list of {"ingredients": [...]}') from None
+        return [tuple(o.ingredients) for o in getattr(data, key) or []]
 
     menu = recipes_of("start_all_orders")
     if not menu:
@@ -92,7 +136,7 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
                           line_of("start_bonus_orders"), "bonus orders taken from the menu")
 
     def per_recipe(key: str) -> dict[tuple[str, ...], int]:
-        values = raw.get(key)
+        values = getattr(data, key)
         if values is None:
             return {}
         if len(values) != len(menu):
@@ -102,35 +146,40 @@ def parse_overcooked(text: str, source: str = "<text>", name: str | None = None)
 
     recipe_values = per_recipe("recipe_values")
     recipe_times = per_recipe("recipe_times")
-    onion_v, tomato_v = raw.get("onion_value"), raw.get("tomato_value")
+    onion_v, tomato_v = data.onion_value, data.tomato_value
     per_ingredient_value = {"onion": onion_v, "tomato": tomato_v} if onion_v and tomato_v else None
 
     def value_of(recipe: tuple[str, ...]) -> int:
-        if raw.get("delivery_reward"):
-            return raw["delivery_reward"]
+        if data.delivery_reward:
+            return data.delivery_reward
         if recipe_key(recipe) in recipe_values:
             return recipe_values[recipe_key(recipe)]
         if per_ingredient_value:
             return sum(per_ingredient_value[i] for i in recipe)
         return 20
 
-    orders = [Order(ingredients=tuple(r), value=value_of(r), bonus=recipe_key(r) in bonus)
-              for r in menu]
+    try:
+        orders = [Order(ingredients=tuple(r), value=value_of(r), bonus=recipe_key(r) in bonus)
+                  for r in menu]
+    except ValidationError as exc:  # a sum of ingredient values over MAX_POINTS
+        raise validation_error(exc, source, line_of("onion_value"), "order value") from None
     check_orders(orders, terrain, capacity, source,
                  [line_of("start_all_orders")] * len(orders))
-    onion_t, tomato_t = raw.get("onion_time"), raw.get("tomato_time")
+    if not allow_unsolvable:
+        check_solvable(terrain, starts, orders, "menu", source, line_of("grid"))
+    onion_t, tomato_t = data.onion_time, data.tomato_time
     rules = Rules(
         pot_capacity=capacity,
-        cook_time=raw.get("cook_time") or 20,
+        cook_time=data.cook_time or 20,
         ingredient_cook_times={"onion": onion_t, "tomato": tomato_t}
         if onion_t and tomato_t else None,
         recipe_cook_times=recipe_times,
-        order_bonus=raw.get("order_bonus", 2),
+        order_bonus=data.order_bonus,
         partial_credit=False,
         order_mode="menu",
     )
     return Layout(
-        name=name or str(raw.get("layout_name") or Path(source).stem),
+        name=name or data.layout_name or Path(source).stem,
         terrain=terrain,
         starts=starts,
         orders=tuple(orders),

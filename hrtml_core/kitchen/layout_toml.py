@@ -17,12 +17,27 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from hrtml_core.errors import LayoutError
-from hrtml_core.kitchen.layout import Layout, Order, Rules, Trial, recipe_key
-from hrtml_core.kitchen.layout_checks import check_orders, parse_grid, row_lines
+from hrtml_core.kitchen.layout import (
+    MAX_COOK_TICKS,
+    MAX_ORDER_BONUS,
+    MAX_POINTS,
+    MAX_TICK_SECONDS,
+    MAX_TRIAL_SECONDS,
+    MIN_TICK_SECONDS,
+    CookTicks,
+    Layout,
+    Order,
+    Points,
+    Rules,
+    Trial,
+    recipe_key,
+)
+from hrtml_core.kitchen.layout_checks import check_orders, parse_grid, row_lines, validation_error
+from hrtml_core.kitchen.layout_reach import check_solvable
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class _Chefs(_Strict):
@@ -30,31 +45,32 @@ class _Chefs(_Strict):
 
 
 class _TrialTable(_Strict):
-    seconds: float = Field(default=60.0, gt=0)
-    tick_seconds: float = Field(default=0.25, gt=0)
+    seconds: float = Field(default=60.0, gt=0, le=MAX_TRIAL_SECONDS)
+    tick_seconds: float = Field(default=0.25, ge=MIN_TICK_SECONDS, le=MAX_TICK_SECONDS)
 
 
 class _RulesTable(_Strict):
     pot_capacity: int = Field(default=3, ge=1, le=3)
-    cook_time: int = Field(default=20, ge=0)
-    ingredient_cook_times: dict[Literal["onion", "tomato"], int] | None = None
-    soup_value: int = Field(default=20, ge=0)
-    ingredient_values: dict[Literal["onion", "tomato"], int] | None = None
-    order_bonus: int = Field(default=2, ge=0)
+    cook_time: int = Field(default=20, ge=0, le=MAX_COOK_TICKS)
+    ingredient_cook_times: dict[Literal["onion", "tomato"], CookTicks] | None = None
+    soup_value: int = Field(default=20, ge=0, le=MAX_POINTS)
+    ingredient_values: dict[Literal["onion", "tomato"], Points] | None = None
+    order_bonus: int = Field(default=2, ge=0, le=MAX_ORDER_BONUS)
     partial_credit: bool = False
     order_mode: Literal["menu", "queue"] = "menu"
 
 
 class _OrderTable(_Strict):
     ingredients: list[str]
-    value: int | None = Field(default=None, ge=0)
-    cook_time: int | None = Field(default=None, ge=0)
+    value: int | None = Field(default=None, ge=0, le=MAX_POINTS)
+    cook_time: int | None = Field(default=None, ge=0, le=MAX_COOK_TICKS)
     bonus: bool = False
 
 
 class _NativeFile(_Strict):
     name: str | None = None
     description: str = ""
+    allow_unsolvable: bool = False
     grid: str | list[str]
     chefs: _Chefs = _Chefs()
     trial: _TrialTable = _TrialTable()
@@ -89,10 +105,15 @@ def _key_line(text: str, loc: Sequence[Any]) -> int | None:
     return start + 1 if start else None
 
 
-def parse_native(text: str, source: str = "<text>", name: str | None = None) -> Layout:
-    """Parse hrtml's TOML layout format."""
+def parse_native(text: str, source: str = "<text>", name: str | None = None, *,
+                 allow_unsolvable: bool = False) -> Layout:
+    """Parse hrtml's TOML layout format (an unsolvable kitchen is refused unless allowed
+    here or by the file's `allow_unsolvable = true`)."""
     try:
         raw = tomllib.loads(text)
+    except (RecursionError, MemoryError):
+        raise LayoutError(source, "nested too deeply to read", None,
+                          "a TOML file (see docs/layout-format.md)") from None
     except tomllib.TOMLDecodeError as exc:
         m = re.search(r"line (\d+)", str(exc))
         raise LayoutError(source, f"not valid TOML: {exc}", int(m.group(1)) if m else None,
@@ -100,11 +121,7 @@ def parse_native(text: str, source: str = "<text>", name: str | None = None) -> 
     try:
         data = _NativeFile.model_validate(raw)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = err["loc"]
-        path = ".".join(str(p + 1) if isinstance(p, int) else str(p) for p in loc)
-        raise LayoutError(source, f"{path}: {err['msg']}", _key_line(text, loc),
-                          "see docs/layout-format.md") from None
+        raise validation_error(exc, source, _key_line(text, exc.errors()[0]["loc"])) from None
 
     grid_line = _key_line(text, ("grid",)) or 1
     if isinstance(data.grid, str):
@@ -127,11 +144,17 @@ def parse_native(text: str, source: str = "<text>", name: str | None = None) -> 
             value = sum(r.ingredient_values.get(i, 0) for i in o.ingredients)
         else:
             value = r.soup_value
-        orders.append(Order(ingredients=tuple(o.ingredients), value=value, bonus=o.bonus))
+        try:
+            orders.append(Order(ingredients=tuple(o.ingredients), value=value, bonus=o.bonus))
+        except ValidationError as exc:  # a sum of ingredient values over MAX_POINTS
+            raise validation_error(exc, source, _key_line(text, ("orders", len(orders))),
+                                   f"orders.{len(orders) + 1}.value") from None
         if o.cook_time is not None:
             recipe_times[recipe_key(o.ingredients)] = o.cook_time
     heads = [i + 1 for i, ln in enumerate(text.splitlines()) if ln.strip() == "[[orders]]"]
     check_orders(orders, terrain, r.pot_capacity, source, heads)
+    if not (allow_unsolvable or data.allow_unsolvable):
+        check_solvable(terrain, starts, orders, r.order_mode, source, grid_line)
     rules = Rules(
         pot_capacity=r.pot_capacity,
         cook_time=r.cook_time,
@@ -141,13 +164,17 @@ def parse_native(text: str, source: str = "<text>", name: str | None = None) -> 
         partial_credit=r.partial_credit,
         order_mode=r.order_mode,
     )
+    try:
+        trial = Trial(seconds=data.trial.seconds, tick_seconds=data.trial.tick_seconds)
+    except ValidationError as exc:  # seconds and tick_seconds together: the tick count
+        raise validation_error(exc, source, _key_line(text, ("trial",)), "[trial]") from None
     return Layout(
         name=data.name or name or Path(source).stem,
         terrain=terrain,
         starts=starts,
         orders=tuple(orders),
         rules=rules,
-        trial=Trial(seconds=data.trial.seconds, tick_seconds=data.trial.tick_seconds),
+        trial=trial,
         robot=data.chefs.robot - 1,
         description=data.description,
         source=source,
