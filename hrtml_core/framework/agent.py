@@ -83,8 +83,8 @@ class RobotAgent:
                 if total is None:
                     continue
                 cells.add(door)
-                for c in free:
-                    a, b = self.costs.distance(other, c), self.costs.distance(c, door)
+                for c in free:  # distances are symmetric: one search from the door, not per c
+                    a, b = self.costs.distance(other, c), self.costs.distance(door, c)
                     if a is not None and b is not None and a + b == total:
                         cells.add(c)
         return cells

@@ -41,6 +41,7 @@ from hrtml_core.kitchen.layout import Cell, Layout
 from hrtml_core.kitchen.state import Chef, Item, KitchenState
 from hrtml_core.kitchen.usable import usable, usable_tile
 from hrtml_core.planning import Plan, Planner, cost_table, replay_moves
+from hrtml_core.planning.separation import Separation
 
 __all__ = ["Goal", "RobotExecutor", "Status"]
 
@@ -61,6 +62,10 @@ MAX_YIELD = 30
 PRESS_MEMORY = 8
 """Ticks the robot remembers that the human was stuck against it (to leave a nook later)."""
 _HISTORY = 4
+BFS_CACHE = 256
+"""Cell searches kept (oldest dropped): bounded memory on any kitchen size."""
+REFUGE_CANDIDATES = 64
+"""Equally good refuges whose route to the goal is checked (nearest first), at most."""
 
 
 class Goal(BaseModel):
@@ -116,12 +121,12 @@ class RobotExecutor:
         critical = set(critical_cells(layout))
         self._critical = tuple(c in critical for c in self._cells)
         self._stations = tuple((p.tile.value, p.cell) for p in layout.positions)
+        index = self._index
         self._front_mask = tuple(  # per position: the cells a chef interacts with it from
-            sum(1 << self._index[cell] for cell, _ in table.goal_states(p.id))
+            sum(1 << index[c] for dx, dy in DIRECTIONS if (c := (p.x - dx, p.y - dy)) in index)
             for p in layout.positions
         )
         self._bfs_cache: dict[tuple[int, int], tuple[int, ...]] = {}
-        self._reach_cache: dict[tuple[int, int], int] = {}
         self._rng = random.Random(seed)
         self._goal: Goal | None = None
         self._status: Status = "idle"
@@ -491,28 +496,35 @@ class RobotExecutor:
         pocket between us and our goal, not ahead of the human); then critical
         cells last, fewer steps, row-major order.
         """
-        full = (1 << len(self._cells)) - 1
-        behind = full & ~self._reach(hi, ri)
+        sep = Separation(self._nbr, hi)  # what each cell cuts off from the human, in one search
+        behind = sep.lost_mask(ri)
         likely = behind & self._likely
+        lost_behind, lost_likely = sep.counter(behind), sep.counter(likely)
         dist = self._bfs(ri, hi)
         scored: list[tuple[tuple[int, int], int, int]] = []
         for c, d in enumerate(dist):
             if d > 0:
-                lost = behind & ~self._reach(hi, c)
-                scored.append((((lost & likely).bit_count(), lost.bit_count()), d, c))
+                scored.append(((lost_likely.count(c), lost_behind.count(c)), d, c))
         if not scored:
             return None
         least = min(s[0] for s in scored)
         if least >= (likely.bit_count(), behind.bit_count()) \
                 or (strict and least[0] >= likely.bit_count()):
             return None
-        cells = self._cells
-
-        def rank(s: tuple[tuple[int, int], int, int]) -> tuple[int, bool, int, int, int]:
-            _, d, c = s
-            return (self._route_overlap(c, behind), self._critical[c], d, cells[c][1], cells[c][0])
-
-        return min((s for s in scored if s[0] == least), key=rank)[2]
+        cells, critical = self._cells, self._critical
+        # Ranked by (route overlap, critical, steps, row, column): the route check plans,
+        # so it runs nearest first and stops at an overlap of 0 or REFUGE_CANDIDATES.
+        tied = sorted((critical[c], d, cells[c][1], cells[c][0], c)
+                      for s, d, c in scored if s == least)
+        best: tuple[int, bool, int, int, int, int] | None = None
+        for rest in tied[:REFUGE_CANDIDATES]:
+            key = (self._route_overlap(rest[-1], behind), *rest)
+            if best is None or key < best:
+                best = key
+            if key[0] == 0:
+                break
+        assert best is not None
+        return best[-1]
 
     def _route_overlap(self, c: int, mask: int) -> int:
         """How many cells of `mask` the robot's route from cell c to its goal crosses."""
@@ -560,19 +572,9 @@ class RobotExecutor:
                             nxt.append(n)
                 frontier = nxt
         got = tuple(dist)
+        if len(self._bfs_cache) >= BFS_CACHE:
+            self._bfs_cache.pop(next(iter(self._bfs_cache)))
         self._bfs_cache[key] = got
-        return got
-
-    def _reach(self, src: int, avoid: int) -> int:
-        """Bitmask of the cells reachable from `src` without entering `avoid`."""
-        key = (src, avoid)
-        got = self._reach_cache.get(key)
-        if got is None:
-            got = 0
-            for c, d in enumerate(self._bfs(src, avoid)):
-                if d >= 0:
-                    got |= 1 << c
-            self._reach_cache[key] = got
         return got
 
     def _step_toward(self, ri: int, di: int, hi: int) -> str | None:

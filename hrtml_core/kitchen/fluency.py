@@ -13,6 +13,7 @@ critical: 1.0 for an open room, near 0 for a single long corridor.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from functools import lru_cache
 from typing import Protocol
 
 import networkx as nx
@@ -49,10 +50,21 @@ def critical_cells(layout: HasFreeCells) -> tuple[Cell, ...]:
     """The free cells that cut the free space in two when a chef stands there.
 
     These are the articulation points of `free_cell_graph`, sorted row-major
-    (by y, then x) so that the result is stable.
+    (by y, then x) so that the result is stable. Kept per set of free cells
+    (every agent of a trial asks, and a big kitchen takes a second).
     """
-    points = nx.articulation_points(free_cell_graph(layout))
+    return _critical(frozenset(layout.free_cells))
+
+
+@lru_cache(maxsize=64)
+def _critical(cells: frozenset[Cell]) -> tuple[Cell, ...]:
+    points = nx.articulation_points(free_cell_graph(_Cells(cells)))
     return tuple(sorted(points, key=lambda cell: (cell[1], cell[0])))
+
+
+class _Cells:
+    def __init__(self, cells: frozenset[Cell]) -> None:
+        self.free_cells = cells
 
 
 def fluency(layout: HasFreeCells) -> float:

@@ -50,7 +50,7 @@ def _make_way_cell(w: Work) -> Cell | None:
     for goal in goals:
         total = costs.distance(human, goal)
         for c in layout.free_cells:
-            a, b = costs.distance(human, c), costs.distance(c, goal)
+            a, b = costs.distance(human, c), costs.distance(goal, c)  # one search per goal
             if a is not None and b is not None and total is not None and a + b == total:
                 on_path.add(c)
     critical = set(critical_cells(layout))
