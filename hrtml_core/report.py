@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import math
+import sqlite3
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,7 +27,7 @@ from hrtml_core.evaluation.metrics import (
     summarize,
     trial_metrics,
 )
-from hrtml_core.store.queries import check_store
+from hrtml_core.store.queries import check_store, damaged
 
 MODE_COLOURS: dict[str, str] = {
     "inactive": "#1f77b4",     # blue, IFA in the paper's figure
@@ -192,8 +193,19 @@ def write_csv(metrics: Sequence[TrialMetrics], path: Path) -> None:
 
 def write_report(db: str | Path, out: str | Path | None = None, *,
                  simulated: frozenset[str] | None = None) -> Report:
-    """Read the store's finished trials, write the plots, trials.csv and README.txt."""
+    """Read the store's finished trials, write the plots, trials.csv and README.txt.
+
+    The store is only read; a file SQLite cannot read is one StoreError.
+    """
     path = check_store(db)
+    try:
+        return _write_report(path, out, simulated)
+    except sqlite3.DatabaseError as error:
+        raise damaged(path, error) from None
+
+
+def _write_report(path: str, out: str | Path | None, simulated: frozenset[str] | None
+                  ) -> Report:
     metrics = trial_metrics(path, simulated=simulated)
     if not metrics:
         raise ReportError(f"{path} has no finished trials to report")

@@ -91,7 +91,7 @@ def read_answers(db: str) -> tuple[dict[tuple[int, str], float], list[tuple[str,
 
     ratings: dict[tuple[int, str], float] = {}
     preferred: dict[tuple[str, str], str] = {}
-    with Store(db) as store:
+    with Store(db, readonly=True) as store:  # a report never writes
         for a in store.survey_answers():
             if a.trial_id is not None and a.question_id in RATINGS and \
                     isinstance(a.answer, int | float):

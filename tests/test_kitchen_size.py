@@ -11,6 +11,7 @@ import random
 import sys
 from pathlib import Path
 
+from hrtml_plugins.planners.astar import AStarPlanner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -20,10 +21,9 @@ from hrtml_core.kitchen.layout_toml import parse_native
 from hrtml_core.planning import build_cost_table, cost_table
 from hrtml_core.planning.costs import _DIST_ROWS, CostTable
 from hrtml_core.planning.separation import Separation
-from hrtml_plugins.planners.astar import AStarPlanner
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "bench"))
-from layout_size import kitchen  # noqa: E402
+from layout_size import kitchen
 
 
 def _grid_graph(width: int, height: int, walls: set[int]) -> list[tuple[int, ...]]:

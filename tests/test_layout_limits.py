@@ -6,6 +6,7 @@ type under any key gives a Layout or a LayoutError, never another exception.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -189,7 +190,7 @@ _TOML_KEYS = [("trial", "seconds"), ("trial", "tick_seconds"), ("rules", "cook_t
               ("chefs", "robot"), ("rules", "order_mode")]
 _toml_values = st.one_of(
     st.integers(min_value=-10**25, max_value=10**25).map(str),
-    st.floats().map(lambda f: "nan" if f != f else ("inf" if f == float("inf") else (
+    st.floats().map(lambda f: "nan" if math.isnan(f) else ("inf" if f == float("inf") else (
         "-inf" if f == float("-inf") else repr(f)))),
     st.text(alphabet="ab1 ", max_size=5).map(lambda s: f'"{s}"'),
     st.sampled_from(["true", "[]", "[1, 2]", "{ onion = -1 }", "{ onion = 1e9 }", '{ beef = 1 }']),

@@ -39,7 +39,7 @@ def add_builtin_commands(target: typer.Typer) -> None:
     A new command group is a module of this package (importing only Typer and
     ``hrtml_core.cli.common`` at its top) plus a line here.
     """
-    from hrtml_core.cli import chat, layouts, llm, plugins, prompts, web
+    from hrtml_core.cli import chat, layouts, llm, plugins, prompts, store, web
     from hrtml_core.cli import eval as eval_commands
 
     target.command("plugins")(plugins.plugins_command)
@@ -49,6 +49,7 @@ def add_builtin_commands(target: typer.Typer) -> None:
     target.add_typer(layouts.layouts_app, name="layouts")
     target.add_typer(llm.llm_app, name="llm")
     target.add_typer(prompts.prompts_app, name="prompts")
+    target.add_typer(store.store_app, name="store")
     web.add_web_commands(target)
     # --- New built-in command groups go here ---
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
+import signal
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -38,7 +39,11 @@ MP_CONTEXT = "fork" if "fork" in multiprocessing.get_all_start_methods() else "s
 
 @dataclass
 class TrialResult:
-    """What a worker hands back: the trial's id and figures, or the error that stopped it."""
+    """What a worker hands back: the trial's id and figures, or the error that stopped it.
+
+    `claimed`: another run had finished or was running these settings (its trial id, if
+    finished, is `trial_id`); this run did not play them.
+    """
 
     key: str
     trial_id: int | None
@@ -46,6 +51,15 @@ class TrialResult:
     soups: int = 0
     wall_seconds: float = 0.0
     error: str | None = None
+    claimed: bool = False
+
+
+class TrialClaimed(Exception):
+    """Another run holds the trial's settings (finished them, or is running them)."""
+
+    def __init__(self, trial_id: int) -> None:
+        super().__init__(f"trial {trial_id} holds these settings")
+        self.trial_id = trial_id
 
 
 class EvalSink:
@@ -69,8 +83,16 @@ class EvalSink:
         self.metrics: dict[str, MetricValue] = {}
 
     def start_trial(self, info: TrialInfo) -> int:
+        """Claim the settings and start the trial (TrialClaimed if another run holds them)."""
         info = info.model_copy(update={"extra": {**info.extra, "eval": self.spec.extra()}})
-        return int(self.store.start_trial(info))
+        params = _jsonable(self.spec.params)
+        trial_id, holder = self.store.claim_trial(
+            info, done=lambda row: row.settings.get("extra", {}).get("eval", {}).get(
+                "params", params) == params)
+        if trial_id is None:
+            assert holder is not None
+            raise TrialClaimed(holder)
+        return trial_id
 
     def record_tick(self, trial_id: int, record: TickRecord) -> None:
         self.buffer.append((trial_id, record))
@@ -114,13 +136,34 @@ class Worker:
 
 _worker: Worker | None = None
 """Set in pool workers by `_init_worker` (a worker process is its own process: one manager)."""
+_parent: int | None = None
+"""The evaluation's process id, in a pool worker."""
 
 
-def _init_worker(db: str, load_entry_points: bool) -> None:
+def _die_with_parent(parent: int) -> None:
+    """A worker whose evaluation was killed stops too, rather than finish trials a rerun
+    plays again: Linux sends it SIGTERM when its parent dies (elsewhere `_run_in_worker`
+    checks the parent between trials)."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:  # the parent died before the line above
+        os._exit(1)
+
+
+def _init_worker(db: str, load_entry_points: bool, parent: int | None = None) -> None:
     """Each worker opens its own connection to the store (WAL; waits for the write lock)
     and builds its own plugin manager, as the CLI does in the parent."""
-    global _worker
+    global _worker, _parent
     from hrtml_core.plugins import get_plugin_manager
+
+    if parent is not None:
+        _parent = parent
+        _die_with_parent(parent)
 
     _worker = Worker(Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT),
                      get_plugin_manager(load_entry_points=load_entry_points))
@@ -128,6 +171,8 @@ def _init_worker(db: str, load_entry_points: bool) -> None:
 
 def _run_in_worker(spec: TrialSpec) -> TrialResult:
     assert _worker is not None, "not in an evaluation worker"
+    if _parent is not None and os.getppid() != _parent:
+        os._exit(1)  # orphaned: the evaluation is gone (no prctl on this system)
     return run_trial(spec, _worker.store, _worker.pm)
 
 
@@ -156,6 +201,9 @@ def run_trial(spec: TrialSpec, store: Store | None, pm: HrtmlPluginManager) -> T
         if target is not None and initial != spec.mode:
             target.metrics[INITIAL_MODE] = initial  # an adaptive mode's first sub-mode
         summary = session.run()
+    except TrialClaimed as claimed:
+        return TrialResult(key=spec.key, trial_id=claimed.trial_id, claimed=True,
+                           wall_seconds=time.perf_counter() - started)
     except Exception as error:  # noqa: BLE001 - one broken trial must not stop the evaluation
         return TrialResult(key=spec.key, trial_id=None, error=f"{type(error).__name__}: {error}",
                            wall_seconds=time.perf_counter() - started)
@@ -175,8 +223,11 @@ class EvalRun:
     trial_ids: list[int] = field(default_factory=list)
     ran: int = 0
     skipped: int = 0
+    claimed_elsewhere: int = 0
+    """Trials another run of the same plan finished or was running when this one came to them."""
     failed: list[tuple[TrialSpec, str]] = field(default_factory=list)
     crashed_marked: list[int] = field(default_factory=list)
+    abandoned_marked: list[int] = field(default_factory=list)
     seconds: float = 0.0
     workers: int = 1
     context: str = MP_CONTEXT
@@ -211,12 +262,17 @@ def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, pm: HrtmlPluginManage
              progress: Callable[[int, int], None] | None = None) -> EvalRun:
     """Play the trials of `plan` that `db` does not have yet; return what happened.
 
-    Trials a dead process left running are marked crashed first and run again.
+    Trials a dead process left running are marked crashed first and run again. Each
+    trial's settings are claimed in the store before it runs (`Store.claim_trial`), so
+    two runs of one plan on one store at once play every trial once between them.
     `progress(done, total)` is called as trials finish (skipped ones count as done).
     `workers=1` runs in this process (no pool), which is also what tests use
     to debug a trial.
     """
     db = str(db)
+    if db == ":memory:" or db.startswith("file::memory:"):
+        raise EvalError("--db :memory: cannot hold an evaluation (each worker would get its "
+                        "own empty database, and nothing would be kept): give a file")
     workers = workers or default_workers()
     if workers < 1:
         raise EvalError(f"--workers must be at least 1, not {workers}")
@@ -242,30 +298,48 @@ def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, pm: HrtmlPluginManage
     if progress is not None:
         progress(finished, total)
 
-    def collect(results: Iterable[TrialResult]) -> None:
+    def store_has_finished(trial_id: int) -> bool:
+        with Store(db, timeout=STORE_TIMEOUT) as store:
+            return store.trial(trial_id).status == "finished"
+
+    specs = {s.key: s for s in pending}
+    retry: list[TrialSpec] = []
+
+    def collect(results: Iterable[TrialResult], last: bool) -> None:
         nonlocal finished
-        specs = {s.key: s for s in pending}
         for result in results:
-            finished += 1
-            if result.error is not None or result.trial_id is None:
+            if result.claimed:
+                if result.trial_id is not None and store_has_finished(result.trial_id):
+                    by_key[result.key] = result.trial_id
+                elif not last:  # running elsewhere: after this pass, look again
+                    retry.append(specs[result.key])
+                    continue
+                run.claimed_elsewhere += 1
+            elif result.error is not None or result.trial_id is None:
                 run.failed.append((specs[result.key], result.error or "no trial id"))
             else:
                 by_key[result.key] = result.trial_id
                 run.ran += 1
+            finished += 1
             if progress is not None:
                 progress(finished, total)
 
     if pending:
         if workers == 1 or len(pending) == 1:
             with Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT) as store:
-                collect(run_trial(spec, store, pm) for spec in pending)
+                collect((run_trial(spec, store, pm) for spec in pending), last=False)
         else:
             ctx = multiprocessing.get_context(run.context)
             with ctx.Pool(min(workers, len(pending)), initializer=_init_worker,
-                          initargs=(db, pm.entry_points_loaded)) as pool:
-                collect(pool.imap_unordered(_run_in_worker, pending, chunksize=1))
+                          initargs=(db, pm.entry_points_loaded, os.getpid())) as pool:
+                collect(pool.imap_unordered(_run_in_worker, pending, chunksize=1), last=False)
                 pool.close()
                 pool.join()
+        # Trials a killed earlier run left 'running' (its processes were still exiting when
+        # this run started) are abandoned now, and the ones this run skipped for them played.
+        with Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT) as store:
+            run.abandoned_marked = store.mark_abandoned(s.key for s in pending)
+            collect((run_trial(spec, store, pm) for spec in retry), last=True)
     run.trial_ids = [by_key[s.key] for s in plan if s.key in by_key]
     run.trial_ids = list(dict.fromkeys(run.trial_ids))
     run.seconds = time.perf_counter() - started

@@ -26,8 +26,7 @@ def validation_error(error: ValidationError, source: str, line: int | None,
     key = what or ".".join(str(p + 1) if isinstance(p, int) else str(p) for p in loc)
     msg = str(first["msg"])
     for prefix in ("Input should be ", "Value error, "):
-        if msg.startswith(prefix):
-            msg = msg[len(prefix):]
+        msg = msg.removeprefix(prefix)
     if first["type"] == "missing":
         return LayoutError(source, f"{key} is missing", line, "see docs/layout-format.md")
     if first["type"] == "extra_forbidden":

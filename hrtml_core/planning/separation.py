@@ -50,8 +50,7 @@ class Separation:
             stack.pop()
             p = parent[v]
             if p >= 0:
-                if low[v] < low[p]:
-                    low[p] = low[v]
+                low[p] = min(low[p], low[v])
                 if low[v] >= pre[p]:  # v's subtree reaches the root only through p
                     cut.setdefault(p, []).append((pre[v], len(order)))
         self.pre = pre

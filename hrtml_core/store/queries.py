@@ -18,7 +18,7 @@ from typing import Any
 from hrtml_core.errors import HrtmlError
 from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.store.rows import MetricValue
-from hrtml_core.store.schema import SCHEMA_VERSION, StoreError, version_of
+from hrtml_core.store.schema import StoreError, check_readable, identify
 
 READ_TIMEOUT = 120.0
 """Seconds a reader waits for a busy file (WAL readers wait only on a migration)."""
@@ -36,26 +36,40 @@ def simulated_names(pm: HrtmlPluginManager) -> frozenset[str]:
 
 
 def connect_readonly(db: str | Path, timeout: float = READ_TIMEOUT) -> sqlite3.Connection:
-    """A read-only connection for the aggregate queries (after `Store` checked the file)."""
+    """A read-only connection for the aggregate queries (after `check_store` checked the file)."""
     uri = Path(db).resolve().as_uri() + "?mode=ro"
     conn = sqlite3.connect(uri, uri=True, timeout=timeout)
     conn.row_factory = sqlite3.Row
     return conn
 
 
+def damaged(db: str | Path, error: sqlite3.Error) -> StoreError:
+    """The one line for a store SQLite cannot read (a corrupted page, a truncated file)."""
+    return StoreError(f"cannot read the store {db}: {error} (a damaged file? "
+                      f"`sqlite3 {db} .recover` may save its rows)")
+
+
 def check_store(db: str | Path) -> str:
-    """Check that `db` is an existing hrtml store (one clear error if not); return its path.
+    """Check that `db` is an hrtml store a reader can read as it is; return its path.
 
-    Opening it with `Store` also upgrades an older schema.
+    Reads only: an empty file, a foreign one, an older schema (named with the command
+    that upgrades it) or a newer one is one clear error, and the file is left as it was.
     """
-    from hrtml_core.store.sqlite import Store
-
     path = Path(db)
     if not path.exists():
         raise StoreError(f"no store at {path}: the file does not exist")
     if path.is_dir():
         raise StoreError(f"{path} is a directory, not a store file")
-    Store(path).close()  # raises StoreError for a file that is not an hrtml store
+    try:
+        conn = connect_readonly(path)
+        try:
+            check_readable(identify(conn, str(path)), str(path))
+        finally:
+            conn.close()
+    except sqlite3.DatabaseError as error:
+        if "not a database" in str(error):
+            raise StoreError(f"{path} is not an SQLite database (nor an hrtml store)") from None
+        raise damaged(path, error) from None
     return str(path)
 
 
@@ -85,6 +99,7 @@ class TrialFigures(TrialCounts):
 
     simulated: bool
     """`hrtml eval` wrote it (`extra.eval`), or its human is a simulated model's name."""
+    settings_key: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
     """`TrialInfo.extra` as started."""
     metrics: dict[str, MetricValue] = field(default_factory=dict)
@@ -101,19 +116,32 @@ def trial_figures(db: str | Path, trial_ids: Sequence[int] | None = None,
     Robot and human messages are `messages` rows by sender, fallbacks
     `backend_calls` rows marked fallback, metrics the `trial_metrics` rows.
     A trial is simulated if `hrtml eval` wrote it or its human is one of
-    `simulated` (default: the built-in simulated names); else it is from people. A
-    file of an older schema is upgraded first.
+    `simulated` (default: the built-in simulated names); else it is from people. The
+    file is only read (`check_store`). Without `trial_ids`, an evaluation's trial that
+    is in the store twice (two runs before trials were claimed) counts once: the latest.
     """
     simulated = simulated if simulated is not None else SIMULATED_HUMANS
-    conn = connect_readonly(db)
+    check_store(db)
     try:
-        if version_of(conn) < SCHEMA_VERSION:
+        conn = connect_readonly(db)
+        try:
+            figures = _figures(conn, trial_ids, status, simulated)
+        finally:
             conn.close()
-            check_store(db)  # upgrades it (a reader of an older file: once)
-            conn = connect_readonly(db)
-        return _figures(conn, trial_ids, status, simulated)
-    finally:
-        conn.close()
+    except sqlite3.DatabaseError as error:
+        raise damaged(db, error) from None
+    return figures if trial_ids is not None else _once_each(figures)
+
+
+def _once_each(figures: list[TrialFigures]) -> list[TrialFigures]:
+    """The latest of each evaluation trial's settings (and participant parameters)."""
+    latest: dict[str, int] = {}
+    for f in figures:
+        if "eval" in f.extra:
+            latest[f.settings_key + json.dumps(f.extra["eval"].get("params"),
+                                               sort_keys=True)] = f.id
+    keep = set(latest.values())
+    return [f for f in figures if "eval" not in f.extra or f.id in keep]
 
 
 def _figures(conn: sqlite3.Connection, trial_ids: Sequence[int] | None, status: str | None,
@@ -133,7 +161,7 @@ def _figures(conn: sqlite3.Connection, trial_ids: Sequence[int] | None, status: 
     clause = " AND ".join(where) or "1"
     trials = conn.execute(
         f"SELECT id, layout, mode, human, participant, seed, status, score, soups, "
-        f"ticks_done, settings_json FROM trials t WHERE {clause} ORDER BY id",
+        f"ticks_done, settings_json, settings_key FROM trials t WHERE {clause} ORDER BY id",
         params).fetchall()
     if not trials:
         return []
@@ -168,5 +196,6 @@ def _figures(conn: sqlite3.Connection, trial_ids: Sequence[int] | None, status: 
             human_messages=counts.get((tid, "human"), 0),
             fallbacks=int(fallbacks.get(tid) or 0),
             simulated="eval" in extra or t["human"] in simulated, extra=extra,
+            settings_key=t["settings_key"],
             metrics=metrics.get(tid, {}), switches=switches.get(tid, [])))
     return out

@@ -191,10 +191,24 @@ MIGRATIONS: tuple[str, ...] = (
     CREATE INDEX trials_settings_key ON trials (settings_key);
     CREATE INDEX trials_status ON trials (status);
     """,
+    # -- version 5: an evaluation claims a trial's settings before it runs them ------------
+    # One row per settings key: the trial that holds the claim and its writer. Two runs of
+    # one plan on one store both try to insert it; the primary key lets one of them win.
+    """
+    CREATE TABLE trial_claims (
+        settings_key TEXT    PRIMARY KEY,
+        trial_id     INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+        writer       TEXT    NOT NULL,
+        claimed_at   TEXT    NOT NULL
+    ) WITHOUT ROWID;
+    """,
 )
 """Schema scripts; the database's `user_version` is how many of them it has had."""
 
 SCHEMA_VERSION = len(MIGRATIONS)
+READABLE_FROM = 4
+"""The oldest schema reading commands read as it is (versions 4 and 5 differ only in a
+table readers do not use); an older file must be upgraded (`hrtml store upgrade`) first."""
 
 
 def statements(script: str) -> Iterator[str]:
@@ -214,13 +228,11 @@ def version_of(conn: sqlite3.Connection) -> int:
     return int(conn.execute("PRAGMA user_version").fetchone()[0])
 
 
-def migrate(conn: sqlite3.Connection, path: str) -> int:
-    """Bring the file on `conn` to `SCHEMA_VERSION` (refusing foreign or newer files).
+def identify(conn: sqlite3.Connection, path: str) -> int:
+    """The store schema version of the file on `conn`, reading only (0: an empty file).
 
-    Each missing migration runs in its own `BEGIN IMMEDIATE` transaction with
-    its `user_version`, so a failed upgrade leaves the previous version and
-    two processes opening an old file do not both migrate it. Returns the
-    version the file is at.
+    Refuses a foreign SQLite file, one that has tables but no version, and one newer
+    than this hrtml, before anything is changed.
     """
     version = version_of(conn)
     app = conn.execute("PRAGMA application_id").fetchone()[0]
@@ -236,6 +248,29 @@ def migrate(conn: sqlite3.Connection, path: str) -> int:
     ).fetchone()[0]:
         raise StoreError(f"{path} is an SQLite database but not an hrtml store "
                          "(it has tables but no store schema version)")
+    return version
+
+
+def check_readable(version: int, path: str) -> None:
+    """Refuse, for a reading command, a file it cannot read as it is (never upgrading it)."""
+    if version == 0:
+        raise StoreError(f"{path} is empty, not an hrtml store (eval, play and study "
+                         "create stores)")
+    if version < READABLE_FROM:
+        raise StoreError(f"{path} has store schema version {version}, older than this "
+                         f"hrtml reads ({READABLE_FROM} to {SCHEMA_VERSION}); upgrade it "
+                         f"with: hrtml store upgrade {path}")
+
+
+def migrate(conn: sqlite3.Connection, path: str) -> int:
+    """Bring the file on `conn` to `SCHEMA_VERSION` (refusing foreign or newer files).
+
+    Each missing migration runs in its own `BEGIN IMMEDIATE` transaction with
+    its `user_version`, so a failed upgrade leaves the previous version and
+    two processes opening an old file do not both migrate it. Returns the
+    version the file is at.
+    """
+    version = identify(conn, path)
     if version == SCHEMA_VERSION:
         return version
     # Off while tables are rebuilt (a DROP would cascade); it only changes outside a

@@ -17,35 +17,22 @@ The schema is built by `schema.MIGRATIONS` when a file is opened.
 
 from __future__ import annotations
 
-import os
-import socket
 import sqlite3
-import uuid
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Self
+from typing import Self
 
 from hrtml_core.framework.records import TickRecord, TrialInfo, dumps
+from hrtml_core.store.reads import StoreReads
 from hrtml_core.store.rows import (
-    At,
     MetricValue,
-    StoredAssignment,
-    StoredCall,
-    StoredEvent,
-    StoredMessage,
-    StoredModeSwitch,
-    StoredRevision,
-    SurveyAnswer,
-    TickRow,
     TrialRow,
 )
-from hrtml_core.store.schema import StoreError, migrate
-
-_PROCESS_TOKEN = uuid.uuid4().hex[:12]
-"""Tells this process from an earlier one that had the same pid (containers reuse pids)."""
+from hrtml_core.store.schema import StoreError, check_readable, identify, migrate
+from hrtml_core.store.writers import writer_alive, writer_id
 
 
 def _now() -> str:
@@ -72,37 +59,10 @@ _INSERT_CALLS = ("INSERT INTO backend_calls (trial_id, tick, kind, backend, late
 _INSERT_SWITCHES = ("INSERT INTO mode_switches (trial_id, tick, from_mode, to_mode, reason_json) "
                     "VALUES (?, ?, ?, ?, ?)")
 
-_TRIAL_FILTERS = frozenset({"layout", "mode", "backend", "planner", "human", "seed",
-                            "participant", "status", "settings_key"})
-
 
 def _check_value(what: str, value: object) -> None:
     if value is not None and not isinstance(value, int | float | str):
         raise StoreError(f"{what} is a number or text, not {type(value).__name__}")
-
-
-def _writer_alive(writer: str | None) -> bool:
-    """Whether the process that started a trial may still be writing to it."""
-    if not writer:
-        return False
-    try:
-        host, pid_text, token = writer.rsplit(":", 2)
-        pid = int(pid_text)
-    except ValueError:
-        return False
-    if host != socket.gethostname():
-        return False  # WAL needs shared memory: a writer on another host cannot use this file
-    if pid == os.getpid():
-        return token == _PROCESS_TOKEN
-    if os.name == "nt":
-        return True  # no cheap liveness probe (os.kill would terminate it): keep it
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 # -- the store -------------------------------------------------------------------
@@ -111,7 +71,7 @@ def _writer_alive(writer: str | None) -> bool:
 END_STATUSES = ("finished", "aborted", "crashed", "abandoned")
 
 
-class Store:
+class Store(StoreReads):
     """One SQLite file of trials; open it, write trials as they run, read them back.
 
     `commit_every` is how many ticks `record_tick` groups into one commit. The
@@ -127,26 +87,40 @@ class Store:
     """
 
     def __init__(self, path: str | Path, *, commit_every: int = 1,
-                 timeout: float = 10.0) -> None:
+                 timeout: float = 10.0, readonly: bool = False) -> None:
         if commit_every < 1:
             raise StoreError(f"commit_every must be at least 1, not {commit_every}")
         self.path = str(path)
         self.commit_every = commit_every
+        self.readonly = readonly
         self._pending = 0
-        self._writer = f"{socket.gethostname()}:{os.getpid()}:{_PROCESS_TOKEN}"
-        if self.path != ":memory:":
+        self._writer = writer_id()
+        if readonly:
+            if not Path(self.path).is_file():
+                raise StoreError(f"no store at {self.path}: the file does not exist")
+        elif self.path != ":memory:":
             try:
                 Path(self.path).parent.mkdir(parents=True, exist_ok=True)
             except OSError as error:
                 raise StoreError(f"cannot open store {self.path}: {error}") from None
         try:
             # isolation_level=None: transactions are ours (BEGIN/COMMIT below), never implicit.
-            self._conn = sqlite3.connect(self.path, isolation_level=None, timeout=timeout)
+            if readonly:
+                self._conn = sqlite3.connect(Path(self.path).resolve().as_uri() + "?mode=ro",
+                                             uri=True, isolation_level=None, timeout=timeout)
+            else:
+                self._conn = sqlite3.connect(self.path, isolation_level=None, timeout=timeout)
         except sqlite3.Error as error:
             raise StoreError(f"cannot open store {self.path}: {error}") from None
         try:
-            self.journal_mode: str = self._conn.execute(
-                "PRAGMA journal_mode = WAL").fetchone()[0]
+            # Identify the file before anything changes it: a foreign file stays as it was.
+            version = identify(self._conn, self.path)
+            if readonly:
+                check_readable(version, self.path)
+                self.schema_version = version
+                self.journal_mode = self._conn.execute("PRAGMA journal_mode").fetchone()[0]
+                return
+            self.journal_mode = self._conn.execute("PRAGMA journal_mode = WAL").fetchone()[0]
             self._conn.execute("PRAGMA synchronous = NORMAL")
             self._conn.execute("PRAGMA foreign_keys = ON")
             self._migrate()
@@ -171,11 +145,12 @@ class Store:
         if conn is None:
             return
         try:
-            self.flush()
-            try:
-                conn.execute("PRAGMA optimize")  # refreshes query statistics; optional
-            except sqlite3.OperationalError:
-                pass
+            if not self.readonly:
+                self.flush()
+                try:
+                    conn.execute("PRAGMA optimize")  # refreshes query statistics; optional
+                except sqlite3.OperationalError:
+                    pass
         finally:
             conn.close()
             self._conn = None  # type: ignore[assignment]
@@ -212,14 +187,64 @@ class Store:
     def start_trial(self, info: TrialInfo) -> int:
         """Record a new running trial and return its id."""
         with self._transaction() as conn:
-            cursor = conn.execute(
-                "INSERT INTO trials (created_at, layout, mode, backend, planner, human, seed, "
-                "participant, settings_json, settings_key, ticks_planned, writer) "
-                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                (_now(), info.layout, info.mode, info.backend, info.planner, info.human,
-                 info.seed, info.participant, dumps(info.model_dump(mode="json")),
-                 info.settings_key, info.ticks_planned, self._writer))
+            return self._insert_trial(conn, info)
+
+    def _insert_trial(self, conn: sqlite3.Connection, info: TrialInfo) -> int:
+        cursor = conn.execute(
+            "INSERT INTO trials (created_at, layout, mode, backend, planner, human, seed, "
+            "participant, settings_json, settings_key, ticks_planned, writer) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            (_now(), info.layout, info.mode, info.backend, info.planner, info.human,
+             info.seed, info.participant, dumps(info.model_dump(mode="json")),
+             info.settings_key, info.ticks_planned, self._writer))
         return int(cursor.lastrowid)  # type: ignore[arg-type]
+
+    def claim_trial(self, info: TrialInfo, done: Callable[[TrialRow], bool] | None = None
+                    ) -> tuple[int | None, int | None]:
+        """Start a trial unless its settings are finished or running elsewhere, atomically.
+
+        Returns (new trial id, None), or (None, id of the trial that holds the
+        settings: finished, or running in a live process). `done(row)` says
+        whether a finished trial with the key counts (default: any). A running
+        trial whose writer is gone is marked 'abandoned' and its claim taken
+        over. Two processes claiming one key: the write lock (BEGIN IMMEDIATE)
+        and the claims table's primary key let exactly one of them start it.
+        """
+        key = info.settings_key
+        with self._transaction() as conn:
+            for row in self._rows("SELECT * FROM trials WHERE settings_key = ? AND "
+                                  "status = 'finished' ORDER BY id DESC", (key,)):
+                finished = TrialRow.model_validate(row)
+                if done is None or done(finished):
+                    return None, finished.id
+            held = conn.execute(
+                "SELECT c.trial_id, t.status, t.writer FROM trial_claims c JOIN trials t "
+                "ON t.id = c.trial_id WHERE c.settings_key = ?", (key,)).fetchone()
+            if held is not None and held[1] == "running":
+                if writer_alive(held[2]) and held[2] != self._writer:
+                    return None, int(held[0])
+                conn.execute("UPDATE trials SET status = 'abandoned', ended_at = ? "
+                             "WHERE id = ?", (_now(), held[0]))
+            conn.execute("DELETE FROM trial_claims WHERE settings_key = ?", (key,))
+            trial_id = self._insert_trial(conn, info)
+            conn.execute("INSERT INTO trial_claims (settings_key, trial_id, writer, claimed_at) "
+                         "VALUES (?, ?, ?, ?)", (key, trial_id, self._writer, _now()))
+        return trial_id, None
+
+    def mark_abandoned(self, settings_keys: Iterable[str]) -> list[int]:
+        """Mark 'abandoned' the running trials of these settings whose writer is gone."""
+        keys = list(settings_keys)
+        with self._transaction() as conn:
+            conn.execute("CREATE TEMP TABLE IF NOT EXISTS keys_wanted (k TEXT PRIMARY KEY)")
+            conn.execute("DELETE FROM keys_wanted")
+            conn.executemany("INSERT OR IGNORE INTO keys_wanted VALUES (?)", [(k,) for k in keys])
+            running = conn.execute(
+                "SELECT id, writer FROM trials WHERE status = 'running' AND settings_key IN "
+                "(SELECT k FROM keys_wanted)").fetchall()
+            gone = [trial_id for trial_id, writer in running if not writer_alive(writer)]
+            conn.executemany("UPDATE trials SET status = 'abandoned', ended_at = ? WHERE id = ?",
+                             [(_now(), trial_id) for trial_id in gone])
+        return gone
 
     def record_tick(self, trial_id: int, record: TickRecord) -> None:
         """Write one tick and all its records atomically; commit per `commit_every`.
@@ -302,7 +327,7 @@ class Store:
         with self._transaction() as conn:
             running = conn.execute(
                 "SELECT id, writer FROM trials WHERE status = 'running'").fetchall()
-            dead = [trial_id for trial_id, writer in running if not _writer_alive(writer)]
+            dead = [trial_id for trial_id, writer in running if not writer_alive(writer)]
             conn.executemany("UPDATE trials SET status = 'crashed' WHERE id = ?",
                              [(trial_id,) for trial_id in dead])
         return dead
@@ -346,84 +371,3 @@ class Store:
         if row is None:
             return f"{what}: no trial {trial_id} in {self.path}"
         return f"{what}: trial {trial_id} is {row[0]}, not running"
-
-    # -- reading
-
-    def metrics(self, trial_id: int) -> dict[str, MetricValue]:
-        """The trial's metrics by name (`record_metrics`), in name order."""
-        return dict(self._conn.execute(
-            "SELECT name, value FROM trial_metrics WHERE trial_id = ? ORDER BY name",
-            (trial_id,)).fetchall())
-
-    def _rows(self, sql: str, params: tuple[Any, ...] = ()) -> list[dict[str, Any]]:
-        cursor = self._conn.execute(sql, params)
-        names = [column[0] for column in cursor.description]
-        return [dict(zip(names, row, strict=True)) for row in cursor]
-
-    def find_finished(self, settings_key: str) -> int | None:
-        """The latest finished trial with these settings, so an evaluation can skip it."""
-        row = self._conn.execute(
-            "SELECT id FROM trials WHERE settings_key = ? AND status = 'finished' "
-            "ORDER BY id DESC LIMIT 1", (settings_key,)).fetchone()
-        return None if row is None else int(row[0])
-
-    def trials(self, **filters: Any) -> list[TrialRow]:
-        """Trials in id order, filtered by equality on layout, mode, status, seed, etc."""
-        unknown = set(filters) - _TRIAL_FILTERS
-        if unknown:
-            raise StoreError(f"unknown trial filter {', '.join(sorted(unknown))}; "
-                             f"known: {', '.join(sorted(_TRIAL_FILTERS))}")
-        where = " AND ".join(f"{name} IS ?" for name in filters) or "1"
-        return [TrialRow.model_validate(row) for row in self._rows(
-            f"SELECT * FROM trials WHERE {where} ORDER BY id", tuple(filters.values()))]
-
-    def trial(self, trial_id: int) -> TrialRow:
-        rows = self._rows("SELECT * FROM trials WHERE id = ?", (trial_id,))
-        if not rows:
-            raise StoreError(f"no trial {trial_id} in {self.path}")
-        return TrialRow.model_validate(rows[0])
-
-    def ticks(self, trial_id: int) -> list[TickRow]:
-        return [TickRow.model_validate(row) for row in self._rows(
-            "SELECT * FROM ticks WHERE trial_id = ? ORDER BY tick", (trial_id,))]
-
-    def _records(self, model: type[At], table: str, trial_id: int | None) -> list[Any]:
-        if trial_id is None:
-            rows = self._rows(f"SELECT * FROM {table} ORDER BY trial_id, tick, id")
-        else:
-            rows = self._rows(f"SELECT * FROM {table} WHERE trial_id = ? ORDER BY tick, id",
-                              (trial_id,))
-        return [model.model_validate(row) for row in rows]
-
-    def events(self, trial_id: int) -> list[StoredEvent]:
-        return self._records(StoredEvent, "events", trial_id)
-
-    def messages(self, trial_id: int) -> list[StoredMessage]:
-        return self._records(StoredMessage, "messages", trial_id)
-
-    def assignments(self, trial_id: int) -> list[StoredAssignment]:
-        return self._records(StoredAssignment, "assignments", trial_id)
-
-    def revisions(self, trial_id: int) -> list[StoredRevision]:
-        return self._records(StoredRevision, "graph_revisions", trial_id)
-
-    def backend_calls(self, trial_id: int | None = None) -> list[StoredCall]:
-        """Calls of one trial, or of every trial (for latency and fallback reports)."""
-        return self._records(StoredCall, "backend_calls", trial_id)
-
-    def mode_switches(self, trial_id: int) -> list[StoredModeSwitch]:
-        return self._records(StoredModeSwitch, "mode_switches", trial_id)
-
-    def survey_answers(self, participant: str | None = None,
-                       trial_id: int | None = None) -> list[SurveyAnswer]:
-        """Answers in the order given, optionally of one participant and/or one trial."""
-        clauses, params = [], []
-        if participant is not None:
-            clauses.append("participant = ?")
-            params.append(participant)
-        if trial_id is not None:
-            clauses.append("trial_id = ?")
-            params.append(trial_id)
-        where = " AND ".join(clauses) or "1"
-        return [SurveyAnswer.model_validate(row) for row in self._rows(
-            f"SELECT * FROM survey_answers WHERE {where} ORDER BY id", tuple(params))]
