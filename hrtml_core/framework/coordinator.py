@@ -62,6 +62,8 @@ class Coordinator:
         self.graph: SubtaskGraph | None = None
         self.soups = 0
         self.pending_question: str | None = None
+        """The human message the robot asked about (the question is `asked`)."""
+        self.asked: str | None = None
         self.pending_suggestion: SuggestionAnswer | None = None
         self._notes: dict[tuple[str, str | None, str], tuple[str, str | None]] = {}
 
@@ -184,22 +186,27 @@ class Coordinator:
                 return self._accept(suggestion)
             if _NO.match(text):
                 return Reply("Okay, we keep the plan as it is.", "ack")
-        message = text
         history = situation.history
         if self.pending_question is not None and _NO.match(text):
-            self.pending_question = None
+            self.pending_question = self.asked = None
             return Reply("Okay, never mind.", "ack")
+        asked = self.asked
         if self.pending_question is not None:
-            history = [*history, f"human: {self.pending_question}", "robot: (asked to clarify)"]
-            message = f"{self.pending_question} ({text})"
-            self.pending_question = None
-        situation = replace(situation, message=message, history=history, graph=self.graph)
+            # The message is read as the answer to the question, with the question in the
+            # history (a backend reads "counter 10" against it); a message complete on its
+            # own is a new instruction and replaces the question.
+            history = [*history, f"human: {self.pending_question}", f"robot: {self.asked}"]
+        self.pending_question = self.asked = None
+        situation = replace(situation, message=text, history=history, graph=self.graph)
         cls = self._call(RequestKind.CLASSIFY, situation)
         assert isinstance(cls, Classification)
         if cls.query_type == 0:
-            self.pending_question = message
-            return Reply(cls.question or "Could you say that another way?", "question",
-                         query_type=0, awaiting=True)
+            question = cls.question or "Could you say that another way?"
+            if asked is not None and question == asked:  # never the same question twice
+                return Reply("Sorry, I still can't work that out. Could you tell me the whole "
+                             "instruction again, in other words?", "question", query_type=0)
+            self.pending_question, self.asked = text, question
+            return Reply(question, "question", query_type=0, awaiting=True)
         answer = self._call(RequestKind.REVISE, replace(situation, query_type=cls.query_type))
         assert isinstance(answer, RevisionAnswer)
         try:
@@ -240,5 +247,5 @@ class Coordinator:
         """The human closed the conversation without answering."""
         if self.pending_suggestion is not None:
             self.on_suggestion(False)
-        self.pending_question = None
+        self.pending_question = self.asked = None
         self.pending_suggestion = None

@@ -212,7 +212,8 @@ def normalize(message: str) -> str:
         text = re.sub(pattern, repl, text)
     text = re.sub(r"\s*(->|=>|\u2192)\s*", " to ", text)
     text = re.sub(r"[:\u2013\u2014]|\s-\s", ",", text)
-    tokens = re.findall(r"\d+|[a-z]+|[(),#;.!?&]", text)
+    # A minus sign stays with its number ("counter -1" names no counter; it is not 1).
+    tokens = re.findall(r"(?<![\w)])-\d+|\d+|[a-z]+|[(),#;.!?&]", text)
     tokens = [lemma(correct_typo(t)) if t.isalpha() else t for t in tokens]
     text = " ".join(tokens)
     text = re.sub(r"\s*&\s*", " and ", text)

@@ -30,9 +30,9 @@ _CELL_KEYWORDS = r"counters?|pots?|positions?|spots?|cells?|tiles?|squares?|loca
 
 _PLACE_PATTERNS: list[tuple[str, re.Pattern[str]]] = [
     ("cell", re.compile(rf"(?:\b(?P<kw>{_CELL_KEYWORDS})\s+)?(?:(?:at|to|on)\s+)?"
-                        r"\(\s*(?P<x>\d+)\s*,?\s*(?P<y>\d+)\s*\)")),
+                        r"\(\s*(?P<x>-?\d+)\s*,?\s*(?P<y>-?\d+)\s*\)")),
     ("id", re.compile(rf"(?:\b(?P<kw>{ID_KEYWORDS})\s*(?:#|number|no)?\s*|#\s*)"
-                      r"(?P<n>\d+)\b(?!\s*,\s*\d)")),
+                      r"(?P<n>-?\d+)\b(?!\s*,\s*\d)")),  # "-1" is no position, not 1
     ("cell", re.compile(rf"(?:\b(?P<kw>{_CELL_KEYWORDS})\s+)?(?:(?:at|to|on)\s+)?"
                         r"(?<![\w@])(?P<x>\d+)\s*,\s*(?P<y>\d+)\b")),
     ("id", re.compile(r"(?P<verb>\b(?:on|onto|over|via|through|using|use))\s+(?:the\s+)?"

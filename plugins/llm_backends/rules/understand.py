@@ -29,6 +29,7 @@ import re
 from typing import TYPE_CHECKING
 
 from hrtml_plugins.llm_backends.rules.clauses import Clause, read_clauses
+from hrtml_plugins.llm_backends.rules.conflicts import conflict_question
 from hrtml_plugins.llm_backends.rules.lexicon import (
     FILLER_WORDS,
     GREETINGS,
@@ -80,11 +81,37 @@ def understand(message: str, layout: Layout, state: KitchenState | None = None,
         if answered is not None:
             return answered
     result = _understand(message, ctx, forced=query_type)
-    if previous and result.query_type == 0 and query_type is None:
-        combined = _understand(f"{previous}, {message}", ctx, forced=None)
-        if combined.query_type != 0:
-            return combined
+    if previous and result.query_type == 0:  # classified together, revised together
+        for earlier in (_filled_in(previous, message, ctx), f"{previous}, {message}"):
+            if earlier is None:
+                continue
+            combined = _understand(earlier, ctx, forced=query_type)
+            if combined.query_type != 0:
+                return combined
     return result
+
+
+def _filled_in(previous: str, answer: str, ctx: Scene) -> str | None:
+    """The earlier message with its one unusable place replaced by the answer's place.
+
+    "put onion on counter 9999" asked "Where should I put the onion?"; the answer
+    "counter 10" makes it "put onion on counter 10". None when that does not fit.
+    """
+    before, bad = _places(previous, ctx)
+    _, good = _places(answer, ctx)
+    wrong = [m for m in bad if m.error]
+    usable = [m for m in good if not m.error]
+    if len(wrong) != 1 or len(usable) != 1:
+        return None
+    return before.replace(wrong[0].text, usable[0].text, 1)
+
+
+def _places(message: str, ctx: Scene) -> tuple[str, list[Mention]]:
+    text = apply_corrections(normalize(message))
+    _, mentions = extract_places(text)
+    for m in mentions:
+        resolve(m, ctx)
+    return text, mentions
 
 
 def classify(message: str, situation: Situation, previous: str | None = None) -> Classification:
@@ -188,7 +215,8 @@ def _decide(message: str, text: str, clauses: list[Clause], mentions: list[Menti
     if not tokens:
         return _unclear(message, "I didn't catch that. " + GENERIC_QUESTION, **base)
     if forced is None:
-        early = _smalltalk(message, text, tokens, clauses)
+        early = _smalltalk(message, text, tokens, clauses) or \
+            conflict_question(tokens, clauses, mentions)
         if early is not None:
             return _unclear(message, early, **base)
     readers = {
