@@ -182,13 +182,26 @@ def _timeline_figure(plt: Any, metrics: Sequence[TrialMetrics], subtitle: str,
     return len(chosen)
 
 
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_cell(value: object) -> object:
+    """A value for trials.csv: text a spreadsheet would run as a formula (a layout
+    named "=1+2+cmd|x") gets a leading apostrophe; numbers stay numbers."""
+    if value is None:
+        return ""
+    if isinstance(value, str) and value.startswith(_FORMULA_START):
+        return "'" + value
+    return value
+
+
 def write_csv(metrics: Sequence[TrialMetrics], path: Path) -> None:
     """trials.csv: one row per trial; an empty cell where a figure was not recorded."""
     with path.open("w", newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(CSV_COLUMNS))
         writer.writeheader()
         for m in metrics:
-            writer.writerow({k: ("" if v is None else v) for k, v in m.csv_row().items()})
+            writer.writerow({k: csv_cell(v) for k, v in m.csv_row().items()})
 
 
 def write_report(db: str | Path, out: str | Path | None = None, *,

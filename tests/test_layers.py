@@ -19,7 +19,7 @@ CLI = CORE / "cli"
 LAYERS: dict[str, int] = {
     # the base every layer may use: errors, the plugin manager and its hook specs
     "hrtml_core": 0, "hrtml_core.errors": 0, "hrtml_core.hookspecs": 0,
-    "hrtml_core.plugins": 0,
+    "hrtml_core.plugins": 0, "hrtml_core.text": 0,
     "hrtml_core.kitchen": 1, "hrtml_core.layouts": 1, "hrtml_core.compat": 1,
     "hrtml_core.planning": 2, "hrtml_core.testing": 2,
     "hrtml_core.graph": 3,

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 
 import typer
 
-from hrtml_core.cli.common import LayoutOpt, plugin_manager
+from hrtml_core.cli.common import LayoutOpt, fail, plugin_manager
 
 
 def _exchange(session: Any, text: str) -> dict[str, Any]:
@@ -43,7 +43,12 @@ def chat_command(
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
     from hrtml_core.reasoning.select import AUTO, choose, resolve_backend
+    from hrtml_core.text import clean_message, printable
 
+    texts = [clean_message(m) for m in message or []]
+    for number, text in enumerate(texts, 1):
+        if not text:
+            raise fail(f"--message {number} is empty: say something for the robot to read")
     pm = plugin_manager(ctx)
     choice = choose(llm, pm)  # resolved once; the session gets the backend built from it
     if choice.spec == AUTO:
@@ -54,28 +59,31 @@ def chat_command(
     session.start()
 
     def show(result: dict[str, Any]) -> None:
-        if as_json:
+        if as_json:  # JSON escapes every control character: nothing reaches the terminal raw
             typer.echo(json.dumps(result, indent=2))
             return
         kind = {0: "unsure", 1: "structure change", 2: "preference", 3: "temporary subtask"}
-        typer.echo(f"robot ({kind.get(result['query_type'], 'answer')}): {result['reply']}")
+        typer.echo(printable(f"robot ({kind.get(result['query_type'], 'answer')}): "
+                             f"{result['reply']}"))
         for line in result["changes"]:
-            typer.echo(f"  changed: {line}")
+            typer.echo(printable(f"  changed: {line}"))
 
-    if message:
-        for text in message:
+    if texts:
+        for text in texts:
             show(_exchange(session, text))
         return
     interactive = sys.stdin.isatty()
     if interactive:
-        typer.echo(f"Chatting with the robot on {session.layout.name} "
-                   f"({session.coordinator.graph.order.describe()}). Empty line to stop.")
-        typer.echo(session.coordinator.graph.to_text())
+        typer.echo(printable(f"Chatting with the robot on {session.layout.name} "
+                             f"({session.coordinator.graph.order.describe()}). "
+                             "Empty line to stop."))
+        typer.echo(printable(session.coordinator.graph.to_text()))
     while True:
         try:
             text = input("you: " if interactive else "")
         except EOFError:
             break
-        if not text.strip():
+        text = clean_message(text)
+        if not text:
             break
         show(_exchange(session, text))

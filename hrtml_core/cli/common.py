@@ -35,7 +35,9 @@ def fail(error: object) -> typer.Exit:
     ``raise fail(exc) from None`` in a command; :func:`hrtml_core.cli.main` uses it for
     every :class:`~hrtml_core.errors.HrtmlError` a command lets through.
     """
-    typer.echo(f"error: {error}", err=True)
+    from hrtml_core.text import printable
+
+    typer.echo(printable(f"error: {error}").replace("\n", " "), err=True)
     return typer.Exit(EXIT_USER_ERROR)
 
 

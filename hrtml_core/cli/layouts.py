@@ -88,15 +88,18 @@ def show_layout(
     from hrtml_core.kitchen.layout_files import load_layout
     from hrtml_core.kitchen.render import render_layout
 
+    from hrtml_core.text import printable
+
     lay = load_layout(layout)
     if as_json:
         typer.echo(json.dumps(layout_summary(lay), indent=2))
         return
     crit = critical_cells(lay)
-    typer.echo(f"{lay.name}: {lay.width}x{lay.height}, fluency {fluency(lay):.2%} "
-               f"({len(crit)} critical of {len(lay.free_cells)} free cells)")
+    # The name and description come from the file: printed without escape sequences.
+    typer.echo(printable(f"{lay.name}: {lay.width}x{lay.height}, fluency {fluency(lay):.2%} "
+                         f"({len(crit)} critical of {len(lay.free_cells)} free cells)"))
     if lay.description:
-        typer.echo(lay.description)
+        typer.echo(printable(lay.description))
     typer.echo("")
     typer.echo(render_layout(lay, crit))
     typer.echo("")

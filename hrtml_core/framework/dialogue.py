@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 from hrtml_core.framework.coordinator import Reply
 from hrtml_core.framework.humans import RobotMessage
 from hrtml_core.graph.subtask import Status
+from hrtml_core.text import clean_message
 
 if TYPE_CHECKING:
     from hrtml_core.framework.session import Session
@@ -44,8 +45,12 @@ class Dialogue:
             self._reassign_after_revision()
 
     def say(self: Session, text: str) -> Reply | None:
-        """A chat message from the human (the browser calls this; sources are polled)."""
-        text = text.strip()[:MAX_MESSAGE_CHARS]
+        """A chat message from the human (the browser calls this; sources are polled).
+
+        The text is cleaned first (`hrtml_core.text.clean_message`: any front end's
+        surrogates, escapes and control characters); an empty message is ignored (None).
+        """
+        text = clean_message(text)[:MAX_MESSAGE_CHARS]
         if not text:
             return None
         self.human_messages += 1

@@ -24,6 +24,7 @@ from pydantic import BaseModel, Field
 
 from hrtml_core.framework.humans import HumanView, RobotMessage
 from hrtml_core.plugins import HrtmlPluginManager
+from hrtml_core.text import clean_message
 from hrtml_core.web.view import graph_json, layout_json, state_json
 
 PERSON = "person"
@@ -260,9 +261,14 @@ class Game:
             else:
                 self.emit({"type": "notice", "text": "The robot does not talk in this mode."})
         elif kind in ("chat", "answer"):
-            text = message.text if kind == "chat" else message.value
+            text = clean_message(message.text if kind == "chat" else message.value)
             if not s.mode.human_can_chat():
                 self.emit({"type": "notice", "text": "The robot does not talk in this mode."})
+                return
+            if not text:  # nothing to say: the game goes on, the tab is told why
+                self.emit({"type": "notice", "text": "Empty message ignored."})
+                self.paused = False
+                self._emit_state()
                 return
             self.emit({"type": "message", "sender": "human", "kind": kind, "text": text,
                        "tick": s.state.timestep, "awaiting": False})

@@ -9,6 +9,8 @@ acting on one half (see `understand._decide`).
 
 from __future__ import annotations
 
+import itertools
+
 from hrtml_plugins.llm_backends.rules.clauses import Clause
 from hrtml_plugins.llm_backends.rules.meaning import describe_work
 from hrtml_plugins.llm_backends.rules.places import Mention
@@ -36,7 +38,7 @@ def conflict_question(tokens: list[str], clauses: list[Clause],
     """The clarifying question for a self-denying or contradictory message, else None."""
     words = set(tokens)
     nobody = bool(words & NOBODY) or any(
-        a == "no" and b == "one" for a, b in zip(tokens, tokens[1:], strict=False))
+        a == "no" and b == "one" for a, b in itertools.pairwise(tokens))
     work = [c for c in clauses if c.content]
     if nobody and work:
         what = describe_work(list(dict.fromkeys(i for c in work for i in c.items)),
