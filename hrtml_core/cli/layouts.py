@@ -87,7 +87,6 @@ def show_layout(
     from hrtml_core.kitchen.fluency import critical_cells, fluency
     from hrtml_core.kitchen.layout_files import load_layout
     from hrtml_core.kitchen.render import render_layout
-
     from hrtml_core.text import printable
 
     lay = load_layout(layout)
