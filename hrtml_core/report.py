@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import math
+import sqlite3
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,7 +27,7 @@ from hrtml_core.evaluation.metrics import (
     summarize,
     trial_metrics,
 )
-from hrtml_core.store.queries import check_store
+from hrtml_core.store.queries import check_store, damaged
 
 MODE_COLOURS: dict[str, str] = {
     "inactive": "#1f77b4",     # blue, IFA in the paper's figure
@@ -181,19 +182,43 @@ def _timeline_figure(plt: Any, metrics: Sequence[TrialMetrics], subtitle: str,
     return len(chosen)
 
 
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_cell(value: object) -> object:
+    """A value for trials.csv: text a spreadsheet would run as a formula (a layout
+    named "=1+2+cmd|x") gets a leading apostrophe; numbers stay numbers."""
+    if value is None:
+        return ""
+    if isinstance(value, str) and value.startswith(_FORMULA_START):
+        return "'" + value
+    return value
+
+
 def write_csv(metrics: Sequence[TrialMetrics], path: Path) -> None:
     """trials.csv: one row per trial; an empty cell where a figure was not recorded."""
     with path.open("w", newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(CSV_COLUMNS))
         writer.writeheader()
         for m in metrics:
-            writer.writerow({k: ("" if v is None else v) for k, v in m.csv_row().items()})
+            writer.writerow({k: csv_cell(v) for k, v in m.csv_row().items()})
 
 
 def write_report(db: str | Path, out: str | Path | None = None, *,
                  simulated: frozenset[str] | None = None) -> Report:
-    """Read the store's finished trials, write the plots, trials.csv and README.txt."""
+    """Read the store's finished trials, write the plots, trials.csv and README.txt.
+
+    The store is only read; a file SQLite cannot read is one StoreError.
+    """
     path = check_store(db)
+    try:
+        return _write_report(path, out, simulated)
+    except sqlite3.DatabaseError as error:
+        raise damaged(path, error) from None
+
+
+def _write_report(path: str, out: str | Path | None, simulated: frozenset[str] | None
+                  ) -> Report:
     metrics = trial_metrics(path, simulated=simulated)
     if not metrics:
         raise ReportError(f"{path} has no finished trials to report")

@@ -12,6 +12,10 @@ from hrtml_core.kitchen.actions import ACTION_OF, DIRECTIONS
 from hrtml_core.planning import CostTable
 
 
+BFS_CACHE = 256
+"""Cell searches kept (oldest dropped): bounded memory on any kitchen size."""
+
+
 class FloorSearch:
     """Breadth-first search over a cost table's free cells, avoiding one cell; cached."""
 
@@ -19,7 +23,6 @@ class FloorSearch:
         self._nbr = table.neighbours
         self._size = len(table.cells)
         self._dist_cache: dict[tuple[int, int], tuple[int, ...]] = {}
-        self._reach_cache: dict[tuple[int, int], int] = {}
 
     def distances(self, src: int, avoid: int) -> tuple[int, ...]:
         """Steps from `src` to every cell without entering `avoid` (-1 unreachable)."""
@@ -41,19 +44,9 @@ class FloorSearch:
                             nxt.append(n)
                 frontier = nxt
         got = tuple(dist)
+        if len(self._dist_cache) >= BFS_CACHE:
+            self._dist_cache.pop(next(iter(self._dist_cache)))
         self._dist_cache[key] = got
-        return got
-
-    def reachable(self, src: int, avoid: int) -> int:
-        """Bitmask of the cells reachable from `src` without entering `avoid`."""
-        key = (src, avoid)
-        got = self._reach_cache.get(key)
-        if got is None:
-            got = 0
-            for c, d in enumerate(self.distances(src, avoid)):
-                if d >= 0:
-                    got |= 1 << c
-            self._reach_cache[key] = got
         return got
 
     def first_step(self, ri: int, di: int, hi: int) -> str | None:

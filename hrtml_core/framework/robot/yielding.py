@@ -14,11 +14,12 @@ from collections import deque
 from collections.abc import Callable
 
 from hrtml_core.framework.robot.floor_search import FloorSearch
-from hrtml_core.kitchen.actions import step_cell
+from hrtml_core.kitchen.actions import DIRECTIONS, step_cell
 from hrtml_core.kitchen.layout import Cell, Layout
 from hrtml_core.kitchen.state import Chef, KitchenState
 from hrtml_core.kitchen.usable import usable_tile
 from hrtml_core.planning import CostTable
+from hrtml_core.planning.separation import Separation
 
 MIN_DWELL = 1
 """Ticks the robot stays on its refuge before resuming."""
@@ -112,6 +113,10 @@ class HumanWatch:
         return before is not None and before - d >= 2
 
 
+REFUGE_CANDIDATES = 64
+"""Equally good refuges whose route to the goal is checked (nearest first), at most."""
+
+
 class Yielder:
     """One yield at a time: its refuge, the ticks spent on it, and the cool-down after it.
 
@@ -130,8 +135,10 @@ class Yielder:
         self._critical = critical
         self._route_overlap = route_overlap
         self._stations = tuple((p.tile, p.cell) for p in layout.positions)
+        self._nbr = table.neighbours
+        index = self._index
         self._front_mask = tuple(  # per position: the cells a chef interacts with it from
-            sum(1 << self._index[cell] for cell, _ in table.goal_states(p.id))
+            sum(1 << index[c] for dx, dy in DIRECTIONS if (c := (p.x - dx, p.y - dy)) in index)
             for p in layout.positions
         )
         self.refuge: int | None = None
@@ -224,26 +231,32 @@ class Yielder:
         pocket between us and our goal, not ahead of the human); then critical
         cells last, fewer steps, row-major order.
         """
-        reach = self._search.reachable
-        full = (1 << len(self._cells)) - 1
-        behind = full & ~reach(hi, ri)
+        sep = Separation(self._nbr, hi)  # what each cell cuts off from the human, in one search
+        behind = sep.lost_mask(ri)
         likely = behind & self._likely
+        lost_behind, lost_likely = sep.counter(behind), sep.counter(likely)
         dist = self._search.distances(ri, hi)
         scored: list[tuple[tuple[int, int], int, int]] = []
         for c, d in enumerate(dist):
             if d > 0:
-                lost = behind & ~reach(hi, c)
-                scored.append((((lost & likely).bit_count(), lost.bit_count()), d, c))
+                scored.append(((lost_likely.count(c), lost_behind.count(c)), d, c))
         if not scored:
             return None
         least = min(s[0] for s in scored)
         if least >= (likely.bit_count(), behind.bit_count()) \
                 or (strict and least[0] >= likely.bit_count()):
             return None
-        cells = self._cells
-
-        def rank(s: tuple[tuple[int, int], int, int]) -> tuple[int, bool, int, int, int]:
-            _, d, c = s
-            return (self._route_overlap(c, behind), self._critical[c], d, cells[c][1], cells[c][0])
-
-        return min((s for s in scored if s[0] == least), key=rank)[2]
+        cells, critical = self._cells, self._critical
+        # Ranked by (route overlap, critical, steps, row, column): the route check plans,
+        # so it runs nearest first and stops at an overlap of 0 or REFUGE_CANDIDATES.
+        tied = sorted((critical[c], d, cells[c][1], cells[c][0], c)
+                      for s, d, c in scored if s == least)
+        best: tuple[int, bool, int, int, int, int] | None = None
+        for rest in tied[:REFUGE_CANDIDATES]:
+            key = (self._route_overlap(rest[-1], behind), *rest)
+            if best is None or key < best:
+                best = key
+            if key[0] == 0:
+                break
+        assert best is not None
+        return best[-1]

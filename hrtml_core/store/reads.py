@@ -1,4 +1,7 @@
-"""Reading trials back from the store: trials, ticks and each kind of record, as rows."""
+"""Reading a store back: trials, ticks and the records of each tick (the `Store`'s reads).
+
+A mixin of `Store` (store/sqlite.py), which owns the connection `_conn` and `path`.
+"""
 
 from __future__ import annotations
 
@@ -24,11 +27,11 @@ _TRIAL_FILTERS = frozenset({"layout", "mode", "backend", "planner", "human", "se
                             "participant", "status", "settings_key"})
 
 
-class TrialReader:
-    """The reading half of `Store`: rows of one trial, or of all, validated into models."""
+class StoreReads:
+    """The read methods of `Store`."""
 
-    path: str
     _conn: sqlite3.Connection
+    path: str
 
     def metrics(self, trial_id: int) -> dict[str, MetricValue]:
         """The trial's metrics by name (`record_metrics`), in name order."""
