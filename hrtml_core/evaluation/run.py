@@ -134,7 +134,11 @@ def _run_in_worker(spec: TrialSpec) -> TrialResult:
 def build_human(spec: TrialSpec, layout: Any, pm: HrtmlPluginManager) -> Any:
     """The human source for a trial, from the `human_model` registry."""
     factory = pm.registry("human_model").get(spec.human)
-    return factory(layout, layout.seats.human, spec.seed, spec.params)
+    params = spec.params
+    experience = getattr(factory, "experience_param", None)
+    if isinstance(experience, str):  # the model learns across a participant's trials
+        params = {**(params or {}), experience: spec.order}
+    return factory(layout, layout.seats.human, spec.seed, params)
 
 
 def run_trial(spec: TrialSpec, store: Store | None, pm: HrtmlPluginManager) -> TrialResult:

@@ -4,7 +4,8 @@ Three ways a call runs, by backend and clock:
 - inline backends (rules, replay) answer at once, in the loop;
 - with the virtual clock, a slow backend is asked in the loop (wall time does
   not matter there), and its answer takes effect only after as many ticks as
-  its measured latency spans: slow models are charged honestly;
+  its measured latency spans (plus any simulated latency it reports,
+  `Completion.virtual_seconds`): slow models are charged honestly;
 - with the wall clock, the call runs on a worker thread and its answer is
   applied, in the loop, on the first tick after it arrives.
 In every case `done` runs on the loop's thread, where it re-checks the answer
@@ -63,9 +64,10 @@ class CallRunner:
             done(work())
             return
         if self.virtual:
-            start = time.perf_counter()
+            start, charged = time.perf_counter(), self.reasoner.virtual_seconds
             result = work()
-            lag = math.floor((time.perf_counter() - start) / self.tick_seconds)
+            took = time.perf_counter() - start + self.reasoner.virtual_seconds - charged
+            lag = math.floor(took / self.tick_seconds)
             if lag == 0:
                 done(result)
             else:

@@ -78,6 +78,8 @@ class Reasoner:
         self.max_attempts = max_attempts
         self._pool: concurrent.futures.ThreadPoolExecutor | None = None
         self._local = threading.local()
+        self.virtual_seconds = 0.0
+        """Simulated latency charged so far (`Completion.virtual_seconds`), for the clock."""
 
     @property
     def inline(self) -> bool:
@@ -123,9 +125,10 @@ class Reasoner:
         tokens_in = tokens_out = 0
         outcome = "ok"
         attempts = 0
+        virtual = 0.0
         while attempts < self.max_attempts:
             attempts += 1
-            remaining = deadline - time.perf_counter()
+            remaining = deadline - time.perf_counter() - virtual
             if remaining <= 0:
                 outcome = "timeout"
                 errors.append("deadline passed")
@@ -142,14 +145,22 @@ class Reasoner:
                 continue
             tokens_in += completion.tokens_in
             tokens_out += completion.tokens_out
+            virtual += completion.virtual_seconds
+            self.virtual_seconds += completion.virtual_seconds
+            if time.perf_counter() + virtual > deadline:
+                outcome = "timeout"
+                errors.append(f"no answer within {self.deadlines[kind]:g} s")
+                break
             answer, problems = self._validate(request, completion)
             if answer is not None and not problems:
-                return CallResult(answer, self._record(request, start, tokens_in, tokens_out,
-                                                       "ok", False, attempts, errors, answer))
+                return CallResult(answer, self._record(request, start - virtual, tokens_in,
+                                                       tokens_out, "ok", False, attempts,
+                                                       errors, answer))
             outcome = "invalid"
             errors.extend(problems)
             request.messages = request.messages + _retry_messages(completion, problems)
-        return self._fall_back(request, start, tokens_in, tokens_out, outcome, attempts, errors)
+        return self._fall_back(request, start - virtual, tokens_in, tokens_out, outcome,
+                               attempts, errors)
 
     # ---------------------------------------------------------------------
     def _complete(self, request: Request, remaining: float) -> Completion:

@@ -186,3 +186,6 @@ class Completion:
     text: str | None = None
     tokens_in: int = 0
     tokens_out: int = 0
+    virtual_seconds: float = 0.0
+    """Time the answer stands for without having taken it (a simulated backend's latency):
+    charged to the call's latency, its deadline and, on the virtual clock, the game."""

@@ -9,11 +9,13 @@ docs/humans.md. These are simulations, not people.
 from __future__ import annotations
 
 from hrtml_plugins.humans.base import SimulatedHuman
-from hrtml_plugins.humans.models import FollowerHuman, GreedyHuman, SimHuman, SimParams
+from hrtml_plugins.humans.models import FollowerHuman, GreedyHuman
+from hrtml_plugins.humans.person import SimHuman, SimParams
 from hrtml_plugins.humans.population import (
+    POPULATION_FILE,
     Participant,
-    PopulationSpec,
     build_human,
+    default_population,
     sample_population,
 )
 
@@ -21,9 +23,9 @@ from hrtml_core.framework.humans import HumanFactory
 from hrtml_core.hookspecs import Register, hookimpl
 
 __all__ = [
-    "FollowerHuman", "GreedyHuman", "HumanFactory", "Participant", "PopulationSpec",
-    "SimHuman", "SimParams", "SimulatedHuman", "build_human", "register_human_models",
-    "sample_population",
+    "POPULATION_FILE", "FollowerHuman", "GreedyHuman", "HumanFactory", "Participant",
+    "SimHuman", "SimParams", "SimulatedHuman", "build_human", "default_population",
+    "register_human_models", "sample_population",
 ]
 
 

@@ -1,20 +1,25 @@
-"""A population of simulated participants, sampled from stated priors.
+"""The `sim` population: participants drawn from the fitted distributions in population.json.
 
-A study with simulated humans should not rest on one hand-picked partner:
-`sample_population` draws each participant's settings from the priors in
-`PopulationSpec` (documented in docs/humans.md), reproducibly from a seed.
+`population.json` is written by `hrtml calibrate` (docs/humans.md): the
+distributions of the sim's parameters fitted to HRT-ML's study, with the fit's
+record (targets, seeds, figures) in its `fit` section. `sample_population` draws
+from it, or from another spec or file (`hrtml eval --population FILE`).
 """
 
 from __future__ import annotations
 
-import random
+from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, Field
 
+from hrtml_core.evaluation.population import PopulationSpec, load_population
 from hrtml_core.framework.humans import HumanSource
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.plugins import HrtmlPluginManager
+
+POPULATION_FILE = Path(__file__).with_name("population.json")
+"""The fitted population the default `hrtml eval` uses."""
 
 
 class Participant(BaseModel):
@@ -30,53 +35,17 @@ class Participant(BaseModel):
         return build_human(self.model, layout, seed, self.params, chef=chef, pm=pm)
 
 
-class PopulationSpec(BaseModel):
-    """The priors participants are drawn from (Beta(a, b) shapes; an inclusive int range)."""
-
-    model_config = ConfigDict(extra="forbid")
-
-    skill: tuple[float, float] = (5.0, 2.0)
-    """Beta(5, 2): mean 0.71, most players decent, a few poor."""
-    compliance: tuple[float, float] = (4.0, 2.0)
-    """Beta(4, 2): mean 0.67, usually goes along with the robot."""
-    reading_ticks: tuple[int, int] = (1, 4)
-    """Uniform integers 1..4: 0.25 to 1 s per message at 0.25 s ticks."""
-    initiative: tuple[float, float] = (1.5, 8.0)
-    """Beta(1.5, 8): mean 0.16 per second, most rarely talk, some chat a lot."""
-
-    @field_validator("skill", "compliance", "initiative")
-    @classmethod
-    def _positive(cls, shape: tuple[float, float]) -> tuple[float, float]:
-        if min(shape) <= 0:
-            raise ValueError(f"Beta shapes must be positive, got {shape}")
-        return shape
-
-    @model_validator(mode="after")
-    def _range(self) -> PopulationSpec:
-        low, high = self.reading_ticks
-        if not 0 <= low <= high <= 40:
-            raise ValueError(f"reading_ticks must be 0 <= low <= high <= 40, got "
-                             f"{self.reading_ticks}")
-        return self
+def default_population() -> PopulationSpec:
+    return load_population(POPULATION_FILE)
 
 
-def sample_population(n: int, seed: int, spec: PopulationSpec | None = None
-                      ) -> list[Participant]:
-    """`n` sim participants drawn from `spec` (defaults: `PopulationSpec()`); same seed, same list."""
-    if n < 0:
-        raise ValueError(f"n must be >= 0, got {n}")
-    spec = spec or PopulationSpec()
-    rng = random.Random(seed)
-    people = []
-    for i in range(n):
-        params = {
-            "skill": round(rng.betavariate(*spec.skill), 4),
-            "compliance": round(rng.betavariate(*spec.compliance), 4),
-            "reading_ticks": rng.randint(*spec.reading_ticks),
-            "initiative": round(rng.betavariate(*spec.initiative), 4),
-        }
-        people.append(Participant(id=f"sim{seed}-{i:03d}", model="sim", params=params))
-    return people
+def sample_population(n: int, seed: int, spec: PopulationSpec | None = None,
+                      population: str | Path | None = None) -> list[Participant]:
+    """`n` participants from `spec`, the file `population`, or the fitted default."""
+    if spec is None:
+        spec = load_population(population) if population is not None else default_population()
+    return [Participant(id=m.id, model=m.model, params=m.params)
+            for m in spec.sample(n, seed, prefix=f"sim{seed}")]
 
 
 def build_human(model: str, layout: Layout, seed: int = 0,

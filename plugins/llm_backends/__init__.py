@@ -1,4 +1,5 @@
-"""Built-in reasoning backends: `rules` (no model), `local` (llama.cpp), `litellm`, `replay`.
+"""Built-in reasoning backends: `rules` (no model), `local` (llama.cpp), `litellm`, `replay`,
+and `degraded` (any of them made slow and fallible, for offline evaluation).
 
 Each factory imports its module only when the backend is built, so a missing extra
 (llama-cpp-python, litellm) or module fails only for the backend that needs it, with a
@@ -59,6 +60,17 @@ def _replay(*args: Any, **kwargs: Any) -> Any:
     return ReplayBackend(*args, **kwargs)
 
 
+def _degraded(*args: Any, **kwargs: Any) -> Any:
+    """``degraded``: ``DegradedBackend("INNER?k=v&...")``, latency and errors over a backend."""
+    from hrtml_plugins.llm_backends.degraded import DegradedBackend
+
+    return DegradedBackend(*args, **kwargs)
+
+
+def _degraded_reason(arg: str | None) -> str:
+    return f"{(arg or 'rules').partition('?')[0] or 'rules'} made slow and fallible"
+
+
 @hookimpl
 def register_llm_backends(register: Register) -> None:
     from hrtml_plugins.llm_backends.rules.backend import RulesBackend  # light: no model
@@ -76,3 +88,9 @@ def register_llm_backends(register: Register) -> None:
              missing="litellm needs a model: litellm:MODEL or PROVIDER/MODEL",
              matches=_is_model_string,
              forms=("PROVIDER/MODEL (litellm, e.g. openai/gpt-4o, ollama/llama3.1)",))
+    register("degraded", _degraded, prefixes=("degraded",), arg="optional",
+             describe=_degraded_reason,
+             missing="degraded: name the inner backend after the colon "
+                     "(degraded:rules?latency=2.5), or plain 'degraded'",
+             forms=("degraded", "degraded:INNER?latency=S&misread=P&bad_advice=P&"
+                    "wrong_assign=P"))

@@ -1,0 +1,347 @@
+"""`sim`: a simulated person with limited knowledge, attention, pace and trust.
+
+Each behaviour comes from one mechanism with its own parameter (docs/humans.md):
+
+- **knowledge** (`knowledge`, `learning`): the facts of `knowledge.py`; a step whose
+  facts are missing is invisible to the person's own choices; doing it teaches them;
+  earlier trials teach each fact with chance `learning`; an unknown *place* costs
+  `SEARCH_SECONDS` of looking the first time.
+- **choosing** (`skill`): the nearest known step, the ones they said they would do
+  first; with chance `SLIP + (1 - SLIP) * gap` a decision is a mistake (idling, a wrong
+  ingredient into the pot, standing in the other chef's way), where
+  `gap = max(0, 1 - skill / T)` is how far the kitchen's coordination demand T
+  (`capability.task_complexity`) exceeds their skill. Following a trusted instruction
+  is no decision of theirs: no mistake, which is why advice helps most where they are
+  weakest.
+- **reading** (`reading`): every robot message costs `(REACT + words * reading)
+  * (1 + load)` seconds of standing still, answers and own messages `TYPE_FACTOR`
+  times that per word typed; load is high when the kitchen is over their head and
+  when their hands are full.
+- **trust** (`trust`, `trust_rate`): the chance of following an instruction or
+  accepting a suggestion; advice that proved right raises it, wrong or useless lowers it.
+- **talk** (`initiative`): unprompted messages per minute, from `phrasings.py`.
+- **pace** (`pace`): seconds between key presses (lognormal around it); between
+  presses the person stands still.
+
+It sees only the screen: the kitchen, the plan, the robot's messages and its own
+instruction as text (`reading.read_instruction`); never the mode or the Manager's pick.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from typing import Any
+
+from hrtml_plugins.humans.base import SimulatedHuman, candidates
+from hrtml_plugins.humans.knowledge import INGREDIENTS, Knowledge, Trust, facts_of
+from hrtml_plugins.humans.phrasings import (
+    NO,
+    PERSONAS,
+    PHRASINGS,
+    REQUEST_COOLDOWN_SECONDS,
+    WHEN,
+    YES,
+    Persona,
+    Phrasing,
+)
+from hrtml_plugins.humans.population import sample_population
+from hrtml_plugins.humans.reading import find_step, read_instruction, words
+from pydantic import BaseModel, ConfigDict, Field
+
+from hrtml_core.framework.capability import task_complexity
+from hrtml_core.framework.humans import HumanView, RobotMessage
+from hrtml_core.framework.robot import Goal
+from hrtml_core.graph.subtask import Status, Subtask
+from hrtml_core.kitchen.layout import Layout
+from hrtml_core.kitchen.usable import usable
+from hrtml_core.reasoning.instructions import cost_from
+
+SLIP = 0.05
+"""Mistake chance per decision even for someone whose skill covers the kitchen."""
+MISTAKE_SECONDS = 2.0
+"""How long a mistake lasts: standing idle, or lingering in the other chef's way."""
+SEARCH_SECONDS = 2.0
+"""Looking for a station whose place one does not know, the first time."""
+REACT_SECONDS = 0.3
+"""Noticing a message at all, before reading its words."""
+TYPE_FACTOR = 4.0
+"""Typing a word takes this many times as long as reading one."""
+ADVICE_PATIENCE_SECONDS = 15.0
+"""Advice not carried out within this long is judged useless."""
+PACE_SPREAD = 0.35
+"""Lognormal shape of the time between key presses."""
+
+
+class SimParams(BaseModel):
+    """One person's settings; `prior_trials` is set per trial by the evaluation."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    skill: float = Field(default=0.5, ge=0, le=1)
+    knowledge: float = Field(default=0.7, ge=0, le=1)
+    learning: float = Field(default=0.3, ge=0, le=1)
+    trust: float = Field(default=0.7, ge=0, le=1)
+    trust_rate: float = Field(default=0.3, ge=0, le=1)
+    pace: float = Field(default=0.5, ge=0.05, le=5)
+    reading: float = Field(default=0.15, ge=0, le=2)
+    initiative: float = Field(default=0.5, ge=0, le=30)
+    """Unprompted messages per minute (when the chat is open)."""
+    prior_trials: int = Field(default=0, ge=0, le=1000)
+
+
+class SimHuman(SimulatedHuman):
+    """A person at the keys: knows some of the kitchen, errs under load, reads slowly."""
+
+    name = "sim"
+    sample_population = staticmethod(sample_population)
+    experience_param = "prior_trials"
+    """The param evaluation sets to the number of the participant's earlier trials."""
+
+    def __init__(self, layout: Layout, chef: int, seed: int = 0,
+                 params: dict[str, Any] | None = None) -> None:
+        super().__init__(layout, chef, seed)
+        self.params = p = SimParams.model_validate(params or {})
+        root = random.Random(seed)
+        self._pick_rng, self._pace_rng, self._talk_rng, know_rng = (
+            random.Random(root.getrandbits(64)) for _ in range(4))
+        self.tick_s = layout.trial.tick_seconds
+        self.demand = task_complexity(layout)
+        self.gap = max(0.0, 1 - p.skill / self.demand) if self.demand > 0 else 0.0
+        self.p_mistake = SLIP + (1 - SLIP) * self.gap
+        self.knowledge = Knowledge.draw(layout, p.knowledge, p.learning, p.prior_trials,
+                                        know_rng)
+        self.trust = Trust(p.trust, p.trust_rate)
+        self.persona: Persona = self._talk_rng.choice(PERSONAS)
+        self.busy = 0
+        """Ticks of reading, typing, looking or hesitating still ahead (the person stays)."""
+        self.lost_ticks = 0
+        """Ticks spent reading and typing (the evaluation's reading time)."""
+        self.idle_ticks = 0
+        self.mistakes: dict[str, int] = {"idle": 0, "wrong_ingredient": 0, "block": 0}
+        self.followed = self.ignored = 0
+        self._next_press = 0.0
+        self._errand: tuple[str, Any, int] | None = None
+        """A mistake under way: (kind, what, until tick)."""
+        self._advice: tuple[int, int] | None = None
+        """(subtask id, tick) of the instruction being followed."""
+        self._instruction: str | None = None
+        self._agreed: set[int] | None = None
+        self._said_at: dict[str, int] = {}
+        self._last_plain: str | None = None
+        self._talk_per_tick = min(1.0, p.initiative / 60 * self.tick_s)
+        self._cooldown = round(REQUEST_COOLDOWN_SECONDS / self.tick_s)
+        self.ticks = 0
+
+    # ---------------------------------------------------------------- cost --
+    def load(self, view: HumanView | None = None) -> float:
+        """0..1: half from the kitchen being over their head, half from busy hands."""
+        hands = view is not None and view.state.chefs[view.chef].held is not None
+        return min(1.0, 0.5 * self.gap + 0.5 * (hands or self.current is not None))
+
+    def _ticks(self, seconds: float) -> int:
+        return max(0, math.ceil(seconds / self.tick_s - 1e-9))
+
+    def reading_ticks(self, text: str, view: HumanView | None = None) -> int:
+        """Ticks to take in a message: noticing it, then its words, slower under load."""
+        return self._ticks((REACT_SECONDS + words(text) * self.params.reading)
+                           * (1 + self.load(view)))
+
+    def typing_ticks(self, text: str, view: HumanView | None = None) -> int:
+        return self._ticks(words(text) * self.params.reading * TYPE_FACTOR
+                           * (1 + self.load(view)))
+
+    def _spend(self, ticks: int) -> None:
+        self.busy += ticks
+        self.lost_ticks += ticks
+
+    # ------------------------------------------------------------ advice ---
+    def _take_in_instruction(self, view: HumanView) -> None:
+        text, self._instruction = self._instruction, None
+        intent = read_instruction(text) if text else None
+        if intent is None:
+            return
+        step = find_step(intent, view.graph, view.layout)
+        if step is None:  # nothing on the plan is what it says: misleading
+            self.trust.proved_wrong()
+            return
+        if not self.trust.follows(self._talk_rng):
+            self.ignored += 1
+            return
+        self.followed += 1
+        self.commit(view, step.id)
+        self._advice = (step.id, view.tick)
+        self._errand = None
+
+    def _judge_advice(self, view: HumanView) -> None:
+        """Advice carried out proved right; advice that came to nothing, wrong."""
+        if self._advice is None or view.graph is None:
+            return
+        sid, since = self._advice
+        node = view.graph.get(sid) if sid in view.graph else None
+        if node is not None and node.status == Status.SUCCESS:
+            self.trust.proved_right()
+            self._advice = None
+        elif node is None or self.current != sid or \
+                (view.tick - since) * self.tick_s > ADVICE_PATIENCE_SECONDS:
+            self.trust.proved_wrong()
+            self._advice = None
+
+    def _after_suggestion(self, view: HumanView) -> None:
+        """An accepted suggestion shows on the plan; an empty one was useless."""
+        if self._agreed is None or view.conversation_open or view.graph is None:
+            return
+        mine = {s.id for s in view.graph.subtasks if s.preferred == "human"}
+        new = mine - self._agreed
+        self._agreed = None
+        if not new:
+            self.trust.proved_wrong()
+            return
+        for s in view.graph.subtasks:
+            if s.id in new:
+                self.knowledge.learn(facts_of(s, view.layout))
+
+    # ----------------------------------------------------------- choosing --
+    def _known(self, view: HumanView, s: Subtask) -> bool:
+        facts = facts_of(s, view.layout)
+        return self.knowledge.knows(frozenset(f for f in facts if not f.startswith("place:")))
+
+    def choose(self, view: HumanView) -> int | None:
+        if self.still_good(view, self.current):
+            return self.current
+        options = [s for s in candidates(view) if self._known(view, s)]
+        if not options:
+            self.commit(view, None)
+            return None
+        if self._pick_rng.random() < self.p_mistake:
+            self.commit(view, None)
+            self._start_mistake(view)
+            return None
+        me = view.state.chefs[view.chef].cell
+        pick = min(options, key=lambda s: (s.status != Status.EMERGENCY,
+                                           s.preferred != "human",
+                                           cost_from(s, me, view.costs) or 0, s.id))
+        self.commit(view, pick.id)
+        unknown = frozenset(f for f in facts_of(pick, view.layout) if f.startswith("place:"))
+        if not self.knowledge.knows(unknown):
+            self.knowledge.learn(unknown)
+            self.busy += self._ticks(SEARCH_SECONDS)
+        return pick.id
+
+    def _start_mistake(self, view: HumanView) -> None:
+        kinds = ["idle", "block"]
+        items = [i for i in INGREDIENTS if view.layout.dispensers(i)]
+        if items and view.state.chefs[view.chef].held is None:
+            kinds.append("wrong_ingredient")
+        kind = self._pick_rng.choice(kinds)
+        self.mistakes[kind] += 1
+        until = view.tick + self._ticks(MISTAKE_SECONDS)
+        if kind == "idle":
+            self.busy += self._ticks(MISTAKE_SECONDS)
+            self.idle_ticks += self._ticks(MISTAKE_SECONDS)
+        elif kind == "block":
+            cells = sorted(self.agent.blocking) or sorted(view.layout.free_cells)
+            self._errand = ("block", self._pick_rng.choice(cells), until + 8)
+        else:
+            self._errand = ("wrong_ingredient", self._pick_rng.choice(items), until + 40)
+
+    def _errand_action(self, view: HumanView) -> str | None:
+        """One action of the mistake under way, or None when it is over."""
+        kind, what, until = self._errand
+        me = view.state.chefs[view.chef]
+        if view.tick >= until:
+            self._errand = None
+            return None
+        ex = self.agent.executor
+        if kind == "block":
+            goal = Goal(destination=what, label="in the way")
+        elif me.held is None:
+            goal = Goal(targets=tuple(p.id for p in view.layout.dispensers(what)),
+                        label=f"get {what}")
+        elif getattr(me.held, "name", None) == what:
+            pots = tuple(p.id for p in view.layout.pots
+                         if usable(view.layout, p.id, me.held, view.state))
+            if not pots:
+                self._errand = None
+                return None
+            goal = Goal(targets=pots, label=f"{what} in the pot")
+        else:
+            self._errand = None
+            return None
+        if ex.goal != goal:
+            ex.set_goal(goal)
+        return ex.act(view.state)
+
+    # --------------------------------------------------------------- act ---
+    def act(self, view: HumanView) -> str:
+        self.ticks += 1
+        if self._instruction is not None:
+            self._take_in_instruction(view)
+        self._after_suggestion(view)
+        self._judge_advice(view)
+        if self.busy > 0:
+            self.busy -= 1
+            return "stay"
+        if view.tick < self._next_press:
+            return "stay"
+        gap = self.params.pace * math.exp(self._pace_rng.gauss(0, PACE_SPREAD))
+        self._next_press = view.tick + max(1.0, gap / self.tick_s)
+        if self._errand is not None:
+            action = self._errand_action(view)
+            if action is not None:
+                return action
+        before = self.current
+        subtask = self.choose(view)
+        if self.busy > 0:  # a mistake or a search just started
+            return "stay"
+        if before is not None and before != subtask:
+            self._learn_done(view, before)
+        return self.walk(view, subtask)
+
+    def _learn_done(self, view: HumanView, sid: int) -> None:
+        graph = view.graph
+        if graph is not None and sid in graph and graph.get(sid).status == Status.SUCCESS:
+            self.knowledge.learn(facts_of(graph.get(sid), view.layout))
+
+    # ------------------------------------------------------------- talking --
+    def hear(self, message: RobotMessage) -> None:
+        super().hear(message)
+        self._spend(self.reading_ticks(message.text))
+        if message.kind == "instruction":
+            self._instruction = message.text
+
+    def take_messages(self, view: HumanView) -> list[str]:
+        said = super().take_messages(view)
+        for text in said:
+            self._spend(self.typing_ticks(text, view))
+        return said
+
+    def answer(self, message: RobotMessage, view: HumanView) -> str | None:
+        if message.kind == "suggestion":
+            accept = self.trust.follows(self._talk_rng)
+            if accept and view.graph is not None:
+                self._agreed = {s.id for s in view.graph.subtasks if s.preferred == "human"}
+            return self._talk_rng.choice(YES if accept else NO)
+        if message.kind == "question":
+            return self.answer_question(self._last_plain)
+        return None
+
+    def _may_say(self, phrasing: Phrasing, view: HumanView) -> bool:
+        if phrasing.kind == "preference":
+            return phrasing.persona == self.persona and phrasing.text not in self._said_at
+        last = self._said_at.get(phrasing.text)
+        return (last is None or view.tick - last >= self._cooldown) and \
+            WHEN[phrasing.when](view)
+
+    def initiate(self, view: HumanView) -> str | None:
+        if self._talk_rng.random() >= self._talk_per_tick:
+            return None
+        options = [p for p in PHRASINGS if self._may_say(p, view)]
+        if not options:
+            return None
+        phrasing = self._talk_rng.choice(options)
+        self._said_at[phrasing.text] = view.tick
+        self._last_plain = phrasing.plain
+        return phrasing.text
+
+
