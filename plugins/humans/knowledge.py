@@ -49,9 +49,14 @@ def facts_of(subtask: Subtask, layout: Layout) -> frozenset[str]:
 
 
 def layout_facts(layout: Layout) -> tuple[str, ...]:
-    """Every fact that matters on this layout (its ingredients and stations)."""
+    """Every fact that can be missing on this layout.
+
+    The recipe facts only of mixed orders: a soup of one ingredient is plain from the
+    order's picture, the second ingredient of a mixed one is what novices miss.
+    """
     items = sorted({i for o in layout.orders for i in o.ingredients})
-    return (*(f"recipe:{i}" for i in items), *(f"place:{i}" for i in items),
+    mixed = any(len(set(o.ingredients)) > 1 for o in layout.orders)
+    return (*(f"recipe:{i}" for i in items if mixed), *(f"place:{i}" for i in items),
             "place:dish", "place:pot", "place:serve", "step:cook", "step:plate", "handoff")
 
 
@@ -60,6 +65,8 @@ class Knowledge:
     """The facts known now; drawn per trial from prior knowledge and earlier trials."""
 
     known: set[str] = field(default_factory=set)
+    relevant: frozenset[str] | None = None
+    """The facts that can be missing here (`layout_facts`); any other counts as known."""
     learned: list[str] = field(default_factory=list)
     """Facts learned during this trial, in order."""
 
@@ -68,10 +75,12 @@ class Knowledge:
              rng: random.Random) -> Knowledge:
         """Each fact known with chance 1 - (1 - knowledge) (1 - learning)^prior_trials."""
         p = 1 - (1 - knowledge) * (1 - learning) ** max(0, prior_trials)
-        return cls({f for f in layout_facts(layout) if rng.random() < p})
+        facts = layout_facts(layout)
+        return cls({f for f in facts if rng.random() < p}, relevant=frozenset(facts))
 
     def knows(self, facts: frozenset[str]) -> bool:
-        return facts <= self.known
+        missing = facts - self.known
+        return not missing or (self.relevant is not None and not missing & self.relevant)
 
     def learn(self, facts: frozenset[str]) -> None:
         for f in sorted(facts - self.known):

@@ -33,7 +33,7 @@ import math
 import random
 from typing import Any
 
-from hrtml_plugins.humans.base import SimulatedHuman, candidates
+from hrtml_plugins.humans.base import SimulatedHuman
 from hrtml_plugins.humans.knowledge import INGREDIENTS, Knowledge, Trust, facts_of
 from hrtml_plugins.humans.phrasings import (
     NO,
@@ -52,16 +52,20 @@ from pydantic import BaseModel, ConfigDict, Field
 from hrtml_core.framework.capability import task_complexity
 from hrtml_core.framework.humans import HumanView, RobotMessage
 from hrtml_core.framework.robot import Goal
-from hrtml_core.graph.subtask import Status, Subtask
+from hrtml_core.graph.progress import feasible
+from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask, TaskType
 from hrtml_core.kitchen.layout import Layout
 from hrtml_core.kitchen.usable import usable
 from hrtml_core.reasoning.instructions import cost_from
 
 SLIP = 0.05
 """Mistake chance per decision even for someone whose skill covers the kitchen."""
-MISTAKE_SECONDS = 2.0
+MISTAKE_SECONDS = 3.0
 """How long a mistake lasts: standing idle, or lingering in the other chef's way."""
-SEARCH_SECONDS = 2.0
+DECIDE_SECONDS = 0.75
+"""Thinking what to do next, by oneself: `DECIDE_SECONDS * (1 + 3 * gap)`; an instruction
+followed needs none."""
+SEARCH_SECONDS = 5.0
 """Looking for a station whose place one does not know, the first time."""
 REACT_SECONDS = 0.3
 """Noticing a message at all, before reading its words."""
@@ -69,6 +73,8 @@ TYPE_FACTOR = 4.0
 """Typing a word takes this many times as long as reading one."""
 ADVICE_PATIENCE_SECONDS = 15.0
 """Advice not carried out within this long is judged useless."""
+BLOCKED_TALK = 10.0
+"""Being blocked by the robot makes speaking up this many times as likely."""
 PACE_SPREAD = 0.35
 """Lognormal shape of the time between key presses."""
 
@@ -202,6 +208,36 @@ class SimHuman(SimulatedHuman):
                 self.knowledge.learn(facts_of(s, view.layout))
 
     # ----------------------------------------------------------- choosing --
+    def options(self, view: HumanView) -> list[Subtask]:
+        """Steps they would think of: known, doable in hand, not what they left to the robot.
+
+        A person does not see which step the robot has picked, only what it holds: a step
+        the robot is on counts as open unless the robot carries that step's item.
+        """
+        if view.graph is None:
+            return []
+        me = view.state.chefs[view.chef]
+        robot = view.state.chefs[view.layout.seats.other(view.chef)]
+        carried = getattr(robot.held, "name", None)
+        out = []
+        for s in view.graph.subtasks:
+            mine = s.status in OPEN_STATUSES or (
+                s.status == Status.EXECUTING and s.assignee in ("human", "robot"))
+            if not mine or s.preferred == "robot" or s.task_type == TaskType.MOVING:
+                continue
+            if s.assignee == "robot" and s.item is not None and s.item == carried:
+                continue
+            if not self._known(view, s) or not feasible(s, me.held, view.layout):
+                continue
+            if cost_from(s, me.cell, view.costs) is not None:
+                out.append(s)
+        return out
+
+    def still_good(self, view: HumanView, subtask_id: int | None) -> bool:
+        graph = view.graph
+        return subtask_id is not None and graph is not None and graph is self._graph \
+            and subtask_id in graph and graph.get(subtask_id) in self.options(view)
+
     def _known(self, view: HumanView, s: Subtask) -> bool:
         facts = facts_of(s, view.layout)
         return self.knowledge.knows(frozenset(f for f in facts if not f.startswith("place:")))
@@ -209,19 +245,26 @@ class SimHuman(SimulatedHuman):
     def choose(self, view: HumanView) -> int | None:
         if self.still_good(view, self.current):
             return self.current
-        options = [s for s in candidates(view) if self._known(view, s)]
+        options = self.options(view)
         if not options:
             self.commit(view, None)
-            return None
-        if self._pick_rng.random() < self.p_mistake:
-            self.commit(view, None)
-            self._start_mistake(view)
+            # Knowing to step out of the way while waiting is a skill too.
+            if self._pick_rng.random() < self.gap:
+                self.busy += self._ticks(MISTAKE_SECONDS)
+                self.idle_ticks += self._ticks(MISTAKE_SECONDS)
             return None
         me = view.state.chefs[view.chef].cell
         pick = min(options, key=lambda s: (s.status != Status.EMERGENCY,
                                            s.preferred != "human",
                                            cost_from(s, me, view.costs) or 0, s.id))
+        # A step of the role they took on (said, or agreed to) is routine: no weighing up.
+        routine = pick.preferred == "human"
+        if self._pick_rng.random() < (SLIP if routine else self.p_mistake):
+            self.commit(view, None)
+            self._start_mistake(view)
+            return None
         self.commit(view, pick.id)
+        self.busy += self._ticks(DECIDE_SECONDS * (1 if routine else 1 + 3 * self.gap))
         unknown = frozenset(f for f in facts_of(pick, view.layout) if f.startswith("place:"))
         if not self.knowledge.knows(unknown):
             self.knowledge.learn(unknown)
@@ -328,13 +371,16 @@ class SimHuman(SimulatedHuman):
 
     def _may_say(self, phrasing: Phrasing, view: HumanView) -> bool:
         if phrasing.kind == "preference":
-            return phrasing.persona == self.persona and phrasing.text not in self._said_at
+            return phrasing.persona == self.persona and phrasing.text not in self._said_at \
+                and self.knowledge.knows(frozenset(phrasing.needs))
         last = self._said_at.get(phrasing.text)
         return (last is None or view.tick - last >= self._cooldown) and \
             WHEN[phrasing.when](view)
 
     def initiate(self, view: HumanView) -> str | None:
-        if self._talk_rng.random() >= self._talk_per_tick:
+        blocked = self.agent.executor.status == "blocked" and WHEN["robot_near"](view)
+        rate = min(1.0, self._talk_per_tick * (BLOCKED_TALK if blocked else 1))
+        if self._talk_rng.random() >= rate:
             return None
         options = [p for p in PHRASINGS if self._may_say(p, view)]
         if not options:

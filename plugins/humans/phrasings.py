@@ -65,6 +65,9 @@ class Phrasing:
     """A key of `WHEN`: the situation the text makes sense in."""
     plain: str
     """The restatement given when the robot asks what was meant."""
+    needs: tuple[str, ...] = ()
+    """Facts (knowledge.py) a person must know to say it: one does not offer to plate
+    soups without knowing that soups are plated."""
 
 
 PHRASINGS: tuple[Phrasing, ...] = (
@@ -74,7 +77,7 @@ PHRASINGS: tuple[Phrasing, ...] = (
     Phrasing("let me take care of the ingredients", "preference", "ingredients", "always",
              "I will get the ingredients"),
     Phrasing("I'll do the cooking", "preference", "ingredients", "always",
-             "I will cook"),
+             "I will cook", needs=("step:cook",)),
     Phrasing("can you get the dishes?", "preference", "ingredients", "always",
              "you get the dishes"),
     Phrasing("you do the serving", "preference", "ingredients", "always",
@@ -83,11 +86,11 @@ PHRASINGS: tuple[Phrasing, ...] = (
              "you get the dishes"),
     # persona "serving": I plate and serve, you fetch and cook
     Phrasing("I'll do the serving", "preference", "serving", "always",
-             "I will serve the soup"),
+             "I will serve the soup", needs=("step:plate",)),
     Phrasing("I'll get the dishes", "preference", "serving", "always",
-             "I will get the dishes"),
+             "I will get the dishes", needs=("step:plate",)),
     Phrasing("let me handle the plates", "preference", "serving", "always",
-             "I will get the dishes"),
+             "I will get the dishes", needs=("step:plate",)),
     Phrasing("you get the ingredients", "preference", "serving", "always",
              "you get the onions"),
     Phrasing("can you get the onions?", "preference", "serving", "always",
