@@ -39,13 +39,14 @@ def add_builtin_commands(target: typer.Typer) -> None:
     A new command group is a module of this package (importing only Typer and
     ``hrtml_core.cli.common`` at its top) plus a line here.
     """
-    from hrtml_core.cli import chat, layouts, llm, plugins, prompts, web
+    from hrtml_core.cli import calibrate, chat, layouts, llm, plugins, prompts, web
     from hrtml_core.cli import eval as eval_commands
 
     target.command("plugins")(plugins.plugins_command)
     target.command("chat")(chat.chat_command)
     target.command("eval")(eval_commands.eval_command)
     target.command("report")(eval_commands.report_command)
+    target.command("calibrate")(calibrate.calibrate_command)
     target.add_typer(layouts.layouts_app, name="layouts")
     target.add_typer(llm.llm_app, name="llm")
     target.add_typer(prompts.prompts_app, name="prompts")

@@ -45,7 +45,7 @@ from hrtml_plugins.humans.phrasings import (
     Persona,
     Phrasing,
 )
-from hrtml_plugins.humans.population import sample_population
+from hrtml_plugins.humans.population import POPULATION_FILE, sample_population
 from hrtml_plugins.humans.reading import find_step, read_instruction, words
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -101,6 +101,8 @@ class SimHuman(SimulatedHuman):
 
     name = "sim"
     sample_population = staticmethod(sample_population)
+    population_file = POPULATION_FILE
+    """The fitted population (`hrtml calibrate` starts from it)."""
     experience_param = "prior_trials"
     """The param evaluation sets to the number of the participant's earlier trials."""
 
