@@ -36,6 +36,9 @@ def eval_command(
         "(greedy, follower) with per-participant seeds.")] = "sim",
     participants: Annotated[int, typer.Option(
         "--participants", help="Simulated participants.", min=1)] = 16,
+    population: Annotated[Path | None, typer.Option(
+        "--population", help="A population file (JSON, e.g. from hrtml calibrate): its "
+        "model plays every participant. (default: the model's fitted population)")] = None,
     seconds: Annotated[float | None, typer.Option(
         "--seconds", help="Trial length in seconds. (default: each layout's own)")] = None,
     llm: Annotated[str, typer.Option("--llm", help="Reasoning backend.")] = "rules",
@@ -80,7 +83,7 @@ def eval_command(
             choice = choose(llm, pm)
             typer.echo(f"backend: {choice.describe()}", err=True)
             llm = choice.name if choice.arg is None else f"{choice.name}:{choice.arg}"
-        people = ev.participants(participants, humans, seed, pm=pm)
+        people = ev.participants(participants, humans, seed, pm=pm, population=population)
         plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
                               backend=llm, planner=planner)
         with _progress(quiet) as progress:
@@ -89,10 +92,12 @@ def eval_command(
     except HrtmlError as error:
         raise fail(error) from None
     rows = ev.summarize(metrics)
+    paired = ev.paired_comparison(metrics)
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
     else:
-        _print_tables(rows, humans)
+        _print_tables(rows, people[0].model if population is not None else humans)
+        _print_paired(paired, llm)
     if not quiet:
         rate = run.ran / run.seconds if run.seconds > 0 else 0.0
         typer.echo(f"{len(plan)} trials: {run.ran} run, {run.skipped} already in the store, "
@@ -183,6 +188,30 @@ def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
                 console.print(f"  {r['mode']}{who} spent its ticks in: {_share_text(r)}")
     console.print("[dim]msgs: robot messages; reading: ticks the simulated human lost reading "
                   "them; fallbacks: backend answers replaced by the rules backend.[/dim]")
+
+
+def _print_paired(rows: list[dict[str, Any]], llm: str) -> None:
+    """Adaptive against the best fixed mode, per layout: the paired difference and its CI."""
+    if not rows:
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    from hrtml_core.report import fmt
+
+    several = len({r["human"] for r in rows}) > 1
+    table = Table(title=f"adaptive - best fixed mode, paired by participant (--llm {llm})",
+                  title_justify="left")
+    for name in ["layout"] + (["human"] if several else []) + [
+            "best fixed", "n", "adaptive", "best", "diff", "95% CI"]:
+        table.add_column(name, justify="left" if name in ("layout", "human", "best fixed")
+                         else "right", no_wrap=True)
+    for r in rows:
+        ci = "" if r["ci_low"] is None else f"[{fmt(r['ci_low'])}, {fmt(r['ci_high'])}]"
+        table.add_row(r["layout"], *([r["human"]] if several else []), r["best_fixed"],
+                      str(r["pairs"]), fmt(r["mode_mean"]), fmt(r["best_mean"]),
+                      fmt(r["diff_mean"]), ci)
+    Console().print(table)
 
 
 def report_command(

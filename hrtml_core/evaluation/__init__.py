@@ -17,11 +17,13 @@ with; only the human is simulated. Results are simulations, not a study.
 
 from hrtml_core.evaluation.metrics import (
     CSV_COLUMNS,
+    FIXED_MODES,
     INITIAL_MODE,
     READING_TICKS,
     TrialMetrics,
     layout_rank,
     mode_rank,
+    paired_comparison,
     summarize,
     trial_metrics,
 )
@@ -57,9 +59,11 @@ from hrtml_core.evaluation.run import (
 
 __all__ = [
     "CSV_COLUMNS", "DEFAULT_HUMANS", "DEFAULT_LAYOUTS", "DEFAULT_MODES", "DEFAULT_PARTICIPANTS",
+    "FIXED_MODES",
     "INITIAL_MODE", "MODE_ORDER", "MP_CONTEXT", "READING_ATTRIBUTES", "READING_TICKS",
     "STORE_COMMIT_EVERY", "STORE_TIMEOUT", "EvalError", "EvalRun", "EvalSink", "Participant",
     "TrialMetrics", "TrialResult", "TrialSpec", "build_human", "check_names", "default_workers",
-    "derive_seed", "layout_rank", "mode_rank", "participants", "plan_trials", "reading_ticks_of",
+    "derive_seed", "layout_rank", "mode_rank", "paired_comparison", "participants",
+    "plan_trials", "reading_ticks_of",
     "run_eval", "run_trial", "summarize", "trial_metrics", "trial_order",
 ]

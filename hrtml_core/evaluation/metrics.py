@@ -8,6 +8,7 @@ and SDs per layout, mode and human model that `hrtml eval` prints and
 
 from __future__ import annotations
 
+import math
 import statistics
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields
@@ -134,4 +135,59 @@ def summarize(metrics: Sequence[TrialMetrics]) -> list[dict[str, Any]]:
             "mode_share": {k: round(v, 3) for k, v in sorted(share.items(),
                                                              key=lambda kv: mode_rank(kv[0]))},
         })
+    return rows
+
+
+FIXED_MODES: tuple[str, ...] = MODE_ORDER[:4]
+"""HRT-ML's four fixed agents, against which an adaptive mode is compared."""
+
+_T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+         2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+         2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
+"""Student's t, 97.5 % quantile, for 1..30 degrees of freedom (then about 1.96-2.04)."""
+
+
+def t975(df: int) -> float:
+    if df < 1:
+        return math.nan
+    if df <= len(_T975):
+        return _T975[df - 1]
+    return 1.96 + 2.4 / df  # within 0.002 of the exact quantile beyond 30
+
+
+def paired_comparison(metrics: Sequence[TrialMetrics], mode: str = "adaptive",
+                      against: Sequence[str] = FIXED_MODES) -> list[dict[str, Any]]:
+    """Per layout (and human model): `mode` minus the best of `against` (by mean score),
+    participant by participant, with the mean difference and its 95 % t interval.
+
+    Only participants who played both are paired; the best fixed mode is chosen on
+    the same trials, so the interval is optimistic for it by the choice of the best.
+    """
+    scores: dict[tuple[str, str, str], dict[str, float]] = {}
+    for m in metrics:
+        scores.setdefault((m.layout, m.human, m.mode), {})[m.participant or str(m.id)] = \
+            float(m.score)
+    rows = []
+    for layout, human in sorted({(k[0], k[1]) for k in scores},
+                                key=lambda lh: (layout_rank(lh[0]), lh[1])):
+        mine = scores.get((layout, human, mode))
+        fixed = {f: scores[(layout, human, f)] for f in against if (layout, human, f) in scores}
+        if not mine or not fixed:
+            continue
+        best = max(fixed, key=lambda f: (statistics.fmean(fixed[f].values()),
+                                         -against.index(f)))
+        people = sorted(set(mine) & set(fixed[best]))
+        diffs = [mine[p] - fixed[best][p] for p in people]
+        if not diffs:
+            continue
+        mean = statistics.fmean(diffs)
+        half = t975(len(diffs) - 1) * statistics.stdev(diffs) / math.sqrt(len(diffs)) \
+            if len(diffs) > 1 else math.nan
+        rows.append({"layout": layout, "human": human, "mode": mode, "best_fixed": best,
+                     "pairs": len(diffs), "mode_mean": round(statistics.fmean(
+                         mine[p] for p in people), 3),
+                     "best_mean": round(statistics.fmean(fixed[best][p] for p in people), 3),
+                     "diff_mean": round(mean, 3),
+                     "ci_low": round(mean - half, 3) if math.isfinite(half) else None,
+                     "ci_high": round(mean + half, 3) if math.isfinite(half) else None})
     return rows

@@ -16,6 +16,7 @@ import random
 from collections.abc import Sequence
 from dataclasses import dataclass
 from hashlib import sha256
+from pathlib import Path
 from typing import Any
 
 from hrtml_core.errors import HrtmlError
@@ -81,10 +82,12 @@ def derive_seed(*parts: object) -> int:
     return int.from_bytes(sha256(text.encode()).digest()[:4], "big") & 0x7FFFFFFF
 
 
-def participants(n: int, humans: str, seed: int, *,
-                 pm: HrtmlPluginManager) -> list[Participant]:
+def participants(n: int, humans: str, seed: int, *, pm: HrtmlPluginManager,
+                 population: str | Path | None = None) -> list[Participant]:
     """The simulated participants: a sampled population or n copies of one model.
 
+    `population` is a population file (`evaluation.population`): its model plays every
+    participant, each with params drawn from it. Otherwise
     `humans` names a registered `human_model`; if its factory can sample a
     population (`sample_population`), each participant gets its own
     parameters. Each participant has its own seed, used for the human model
@@ -94,6 +97,14 @@ def participants(n: int, humans: str, seed: int, *,
     if n < 1:
         raise EvalError(f"--participants must be at least 1, not {n}")
     models = pm.registry("human_model")
+    if population is not None:  # a population file names its model
+        from hrtml_core.evaluation.population import load_population
+
+        spec = load_population(population)
+        models.get(spec.model)
+        return [Participant(id=m.id, model=m.model, params=m.params,
+                            seed=derive_seed(seed, m.id))
+                for m in spec.sample(n, seed, prefix=f"{spec.model}{seed}")]
     sample = population_sampler(models.get(humans))  # an unknown name lists the known ones
     if sample is not None:
         people = sample(n, seed)

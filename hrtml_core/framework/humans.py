@@ -18,7 +18,6 @@ from hrtml_core.kitchen.state import KitchenState
 
 if TYPE_CHECKING:
     from hrtml_core.graph.graph import SubtaskGraph
-    from hrtml_core.graph.subtask import Subtask
     from hrtml_core.planning.costs import CostTable
 
 
@@ -34,7 +33,12 @@ class RobotMessage:
 
 @dataclass
 class HumanView:
-    """What the human (or a model of one) sees on a tick."""
+    """What the human (or a model of one) sees on a tick: what a person at the screen sees.
+
+    The kitchen, the plan on screen, the instruction as the sentence shown, whether the
+    chat is open. Not the feedback mode's name, nor the Manager's pick for the human
+    (a model that wants it must read the instruction, as a person does).
+    """
 
     layout: Layout
     state: KitchenState
@@ -42,10 +46,8 @@ class HumanView:
     tick: int
     costs: CostTable
     graph: SubtaskGraph | None = None
-    suggested: Subtask | None = None
-    """The Manager's subtask for the human (a simulated human may only use it when shown)."""
     instruction: str | None = None
-    """The instruction shown this tick, if the feedback mode shows one."""
+    """The instruction on screen, if the feedback mode shows one."""
     can_chat: bool = True
     conversation_open: bool = False
 

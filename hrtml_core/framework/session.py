@@ -195,8 +195,7 @@ class Session:
         self.calls += 1
         self.fallbacks += int(record.fallback)
         self._log.calls.append(record)
-        self.estimates.llm.call(record.fallback, record.latency_ms,
-                                self.layout.trial.tick_seconds)
+        self.estimates.called(record, self.layout.trial.tick_seconds)
 
     # -------------------------------------------------------------- views --
     @property
@@ -216,12 +215,11 @@ class Session:
                         stats=self.estimates.stats())
 
     def human_view(self) -> HumanView:
-        """What the human's screen shows: the Manager's pick only with its instruction."""
-        shown = self.shown_instruction is not None
+        """What the human's screen shows: the kitchen, the plan, the instruction as text
+        (never the Manager's pick itself, nor the mode)."""
         return HumanView(layout=self.layout, state=self.state, chef=self.seats.human,
                          tick=self.state.timestep, costs=self.costs,
                          graph=self.coordinator.graph,
-                         suggested=self.suggested if shown else None,
                          instruction=self.shown_instruction,
                          can_chat=self.mode.human_can_chat(),
                          conversation_open=self.conversation_open)

@@ -1,23 +1,29 @@
-"""The adaptive feedback mode HRT-ML proposed: choose the level from T, C_h and C_l.
+"""The adaptive feedback mode: HRT-ML's rule on online estimates, any of the four levels.
 
-HRT-ML's rule, with T the task complexity, C_h the human's capability and
-C_l the LLM's (estimates: hrtml_core.framework.capability):
+With T the task complexity, C_h the human's capability and C_l the LLM's
+(estimates: hrtml_core.framework.capability, all observed, none a simulated
+human's parameter), HRT-ML proposes:
 
     C_h > T, C_l < T  -> passive to active  (the human leads; the robot asks little)
     C_h < T, C_l > T  -> superactive         (the robot closes the gap)
     C_h < T, C_l < T  -> passive to active  (frequent advice would mislead)
     C_h > T, C_l > T  -> active              (peers, at a comfortable pace)
 
-"Passive to active" is resolved by how far the LLM falls short: active when
-C_l is within `margin` of T, passive below that. hrtml adds the paper's other
-finding, that talk costs the human effort: when the human stands still after
-most robot messages (the session's interruption estimate above
-`interruption_limit`), the level steps down one (superactive -> active ->
-passive). Hysteresis: a comparison
-only flips when an estimate crosses T by more than `margin`; a new target
-must hold for `settle_seconds` and the last switch be `dwell_seconds` old.
-It starts passive, the least intrusive level the rule allows, and moves
-only on evidence. Every switch is returned with the estimates that caused it.
+hrtml's reading of it (`target`):
+
+- "passive to active" is active when C_l is within `margin` of T, else passive;
+- when the human leads by more than `lead` (C_h > T + lead), advice has little to
+  add and costs reading: passive, and inactive if the LLM is also short of T by
+  more than `lead` (its replies would be misread requests);
+- talk that costs this person much (the interruption estimate above
+  `interruption_limit`: they stand still after most messages) steps the level
+  down one (superactive -> active -> passive).
+
+Decisions are per participant and per trial: it starts at `start` and decides
+after `warmup_seconds` of evidence; afterwards a comparison only flips when an
+estimate crosses its threshold by more than `margin`, and a new level must hold
+for `settle_seconds`, the last switch being `dwell_seconds` old. Every switch
+is returned with the estimates that caused it.
 """
 
 from __future__ import annotations
@@ -25,45 +31,61 @@ from __future__ import annotations
 from hrtml_plugins.feedback_modes.basic import (
     ActiveMode,
     FixedMode,
+    InactiveMode,
     PassiveMode,
     SuperactiveMode,
 )
 
 from hrtml_core.framework.feedback import ModeSwitch, ModeView
 
+LEVELS = ("inactive", "passive", "active", "superactive")
+
+
+def _above(previous: bool | None, value: float, threshold: float, margin: float) -> bool:
+    """value > threshold, with hysteresis once a side is known."""
+    if previous is None:
+        return value > threshold
+    return value > threshold - margin if previous else value > threshold + margin
+
 
 class AdaptiveMode:
     name = "adaptive"
 
-    def __init__(self, every_seconds: float = 20.0, margin: float = 0.05,
-                 settle_seconds: float = 4.0, dwell_seconds: float = 10.0,
-                 interruption_limit: float = 0.5) -> None:
-        self.interruption_limit = interruption_limit
-        self._costly = False
+    def __init__(self, every_seconds: float = 20.0, margin: float = 0.05, lead: float = 0.25,
+                 settle_seconds: float = 2.0, dwell_seconds: float = 10.0,
+                 warmup_seconds: float = 6.0, interruption_limit: float = 0.75,
+                 start: str = "passive") -> None:
+        if start not in LEVELS:
+            raise ValueError(f"start must be one of {LEVELS}, not {start!r}")
         self.every_seconds = every_seconds
         self.margin = margin
+        self.lead = lead
         self.settle_seconds = settle_seconds
         self.dwell_seconds = dwell_seconds
-        self._modes: dict[str, FixedMode] = {
-            m.name: m(every_seconds) for m in (PassiveMode, ActiveMode, SuperactiveMode)}
+        self.warmup_seconds = warmup_seconds
+        self.interruption_limit = interruption_limit
+        self.start = start
+        self._modes: dict[str, FixedMode] = {m.name: m(every_seconds) for m in (
+            InactiveMode, PassiveMode, ActiveMode, SuperactiveMode)}
         self._current: str | None = None
         self._human_above: bool | None = None
         self._llm_above: bool | None = None
+        self._leads: bool | None = None
+        self._costly: bool | None = None
         self._candidate: str | None = None
         self._candidate_since = 0
         self._switched_at = 0
 
-    # The fixed modes' answers, for the mode in force.
     def _mode(self) -> FixedMode:
-        mode = self._modes[self._current or "passive"]
+        mode = self._modes[self._current or self.start]
         mode.every_seconds = self.every_seconds
         return mode
 
     def current(self) -> str:
-        return self._current or "passive"
+        return self._current or self.start
 
     def human_can_chat(self) -> bool:
-        return True
+        return self._mode().human_can_chat()
 
     def wants_suggestion(self, view: ModeView) -> bool:
         return self._mode().wants_suggestion(view)
@@ -72,23 +94,21 @@ class AdaptiveMode:
         return self._mode().shows_instruction(view)
 
     # The rule.
-    def _above(self, previous: bool | None, value: float, threshold: float) -> bool:
-        if previous is None:
-            return value > threshold
-        if previous:
-            return value > threshold - self.margin
-        return value > threshold + self.margin
-
     def target(self, task: float, human: float, llm: float, interruption: float = 0.0) -> str:
-        self._human_above = self._above(self._human_above, human, task)
-        self._llm_above = self._above(self._llm_above, llm, task)
-        if not self._human_above and self._llm_above:
+        """The level for these estimates (keeps the hysteresis state between calls)."""
+        m = self.margin
+        self._human_above = _above(self._human_above, human, task, m)
+        self._llm_above = _above(self._llm_above, llm, task, m)
+        self._leads = _above(self._leads, human, task + self.lead, m)
+        self._costly = _above(self._costly, interruption, self.interruption_limit, m)
+        if self._leads:
+            goal = "inactive" if llm < task - self.lead else "passive"
+        elif not self._human_above and self._llm_above:
             goal = "superactive"
         elif self._human_above and self._llm_above:
             goal = "active"
         else:
-            goal = "active" if llm >= task - self.margin else "passive"
-        self._costly = self._above(self._costly, interruption, self.interruption_limit)
+            goal = "active" if llm >= task - m else "passive"
         if self._costly:
             goal = {"superactive": "active", "active": "passive"}.get(goal, goal)
         return goal
@@ -98,14 +118,16 @@ class AdaptiveMode:
         if not {"task", "human", "llm"} <= stats.keys():
             return None
         interruption = stats.get("interruption", 0.0)
-        goal = self.target(stats["task"], stats["human"], stats["llm"], interruption)
-        reason = {"task": stats["task"], "human": stats["human"], "llm": stats["llm"],
-                  "interruption": interruption, "tick": view.tick}
+        reason: dict[str, float | str] = {
+            "task": stats["task"], "human": stats["human"], "llm": stats["llm"],
+            "interruption": interruption, "tick": view.tick}
         if self._current is None:
-            # Start with the least intrusive level of the rule; speak more on evidence.
-            self._current = "passive"
-            self._switched_at = view.tick
-            return ModeSwitch("adaptive", "passive", {**reason, "why": "start"})
+            self._current = self.start
+            self._switched_at = -10**6  # the start is no switch: the first may come early
+            return ModeSwitch("adaptive", self.start, {**reason, "why": "start"})
+        if view.tick * view.tick_seconds < self.warmup_seconds:
+            return None
+        goal = self.target(stats["task"], stats["human"], stats["llm"], interruption)
         if goal == self._current:
             self._candidate = None
             return None

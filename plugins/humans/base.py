@@ -6,9 +6,9 @@ are the robot's own executor (`RobotAgent`), so it walks, yields and parks as
 well as the robot does: differences between models come from *what* they
 choose to do and say, not from clumsier path finding.
 
-Fairness: `HumanView.suggested` is the Manager's private pick for the human.
-A model may read it only on a tick where `view.instruction` is not None (the
-mode showed it); all other choices come from the graph and the state.
+Fairness: a model never learns the Manager's pick for the human or the mode's
+name (`HumanView` has neither); it reads the instruction on screen as a sentence
+(`reading.py`), and all other choices come from the plan and the state.
 """
 
 from __future__ import annotations

@@ -67,7 +67,7 @@ DECIDE_SECONDS = 0.75
 followed needs none."""
 SEARCH_SECONDS = 5.0
 """Looking for a station whose place one does not know, the first time."""
-REACT_SECONDS = 0.3
+REACT_SECONDS = 0.2
 """Noticing a message at all, before reading its words."""
 TYPE_FACTOR = 4.0
 """Typing a word takes this many times as long as reading one."""
@@ -187,13 +187,16 @@ class SimHuman(SimulatedHuman):
             return
         sid, since = self._advice
         node = view.graph.get(sid) if sid in view.graph else None
-        if node is not None and node.status == Status.SUCCESS:
+        if node is None or node.status == Status.SUCCESS:  # done (a new order: done too)
+            self.knowledge.learn(facts_of(node, view.layout) if node else frozenset())
             self.trust.proved_right()
             self._advice = None
-        elif node is None or self.current != sid or \
-                (view.tick - since) * self.tick_s > ADVICE_PATIENCE_SECONDS:
-            self.trust.proved_wrong()
+        elif self.current != sid or (view.tick - since) * self.tick_s > ADVICE_PATIENCE_SECONDS:
+            self.trust.proved_wrong()  # it came to nothing: taken, impossible, or endless
             self._advice = None
+
+    def _told(self) -> int | None:
+        return self._advice[0] if self._advice is not None else None
 
     def _after_suggestion(self, view: HumanView) -> None:
         """An accepted suggestion shows on the plan; an empty one was useless."""
@@ -210,11 +213,12 @@ class SimHuman(SimulatedHuman):
                 self.knowledge.learn(facts_of(s, view.layout))
 
     # ----------------------------------------------------------- choosing --
-    def options(self, view: HumanView) -> list[Subtask]:
+    def options(self, view: HumanView, told: int | None = None) -> list[Subtask]:
         """Steps they would think of: known, doable in hand, not what they left to the robot.
 
         A person does not see which step the robot has picked, only what it holds: a step
-        the robot is on counts as open unless the robot carries that step's item.
+        the robot is on counts as open unless the robot carries that step's item. The step
+        they were told to do (`told`) needs no knowledge: the instruction fills the gap.
         """
         if view.graph is None:
             return []
@@ -229,7 +233,8 @@ class SimHuman(SimulatedHuman):
                 continue
             if s.assignee == "robot" and s.item is not None and s.item == carried:
                 continue
-            if not self._known(view, s) or not feasible(s, me.held, view.layout):
+            if (s.id != told and not self._known(view, s)) or \
+                    not feasible(s, me.held, view.layout):
                 continue
             if cost_from(s, me.cell, view.costs) is not None:
                 out.append(s)
@@ -238,7 +243,8 @@ class SimHuman(SimulatedHuman):
     def still_good(self, view: HumanView, subtask_id: int | None) -> bool:
         graph = view.graph
         return subtask_id is not None and graph is not None and graph is self._graph \
-            and subtask_id in graph and graph.get(subtask_id) in self.options(view)
+            and subtask_id in graph and any(
+                s.id == subtask_id for s in self.options(view, self._told()))
 
     def _known(self, view: HumanView, s: Subtask) -> bool:
         facts = facts_of(s, view.layout)
