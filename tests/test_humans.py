@@ -1,4 +1,6 @@
-"""Simulated human partners (plugins/humans): full trials, fairness, costs, talk, populations."""
+"""Simulated human partners (plugins/humans): full trials, fairness, talk, populations.
+
+The sim person's mechanisms one by one are in test_sim_person.py."""
 
 from __future__ import annotations
 
@@ -11,13 +13,15 @@ from hrtml_plugins.humans import (
     FollowerHuman,
     GreedyHuman,
     HumanFactory,
+    POPULATION_FILE,
     Participant,
-    PopulationSpec,
     SimHuman,
+    SimParams,
     build_human,
+    default_population,
     sample_population,
 )
-from hrtml_plugins.humans.phrasings import NO, PERSONAS, PHRASINGS, WHEN, YES
+from hrtml_plugins.humans.phrasings import PERSONAS, PHRASINGS, WHEN
 from hrtml_plugins.llm_backends.rules.understand import understand
 from pydantic import ValidationError
 
@@ -136,129 +140,29 @@ def test_follower_says_yes_to_suggestions_and_never_mind_once_to_questions():
 
 # ------------------------------------------------------------- fairness --
 
-class Trap:
-    """A suggested subtask that fails the test when anything reads it."""
-
-    def __getattr__(self, name: str):
-        raise AssertionError(f"read view.suggested.{name} while no instruction was shown")
-
-
-class TrapViews:
-    """Wraps a human: whenever no instruction is shown, `suggested` is a trap."""
-
-    def __init__(self, inner) -> None:
-        self.inner = inner
-        self.shown = 0
-
-    def _guard(self, view: HumanView) -> HumanView:
-        if view.instruction is None:
-            return replace(view, suggested=Trap())
-        self.shown += 1
-        return view
-
-    def act(self, view: HumanView) -> str:
-        return self.inner.act(self._guard(view))
-
-    def take_messages(self, view: HumanView) -> list[str]:
-        return self.inner.take_messages(self._guard(view))
-
-    def hear(self, message: RobotMessage) -> None:
-        self.inner.hear(message)
+def test_the_view_holds_neither_the_mode_nor_the_managers_pick(pm):
+    names = set(HumanView.__dataclass_fields__)
+    assert not names & {"mode", "suggested", "feedback_mode", "assignment"}
+    session = Session(SessionConfig(layout="easy", mode="superactive"),
+                      GreedyHuman(load_layout("easy"), 0, 0), pm=built_in_pm())
+    session.start()
+    assert "superactive" not in repr(session.human_view().__dict__.keys())
 
 
-@pytest.mark.parametrize("model", MODELS)
-@pytest.mark.parametrize("mode", ["passive", "superactive"])
-def test_no_model_reads_suggested_unless_the_instruction_is_shown(model, mode, pm):
-    lay = load_layout("easy")
-    params = {"skill": 0.7, "compliance": 0.5, "initiative": 0.3} if model == "sim" else None
-    wrapped = TrapViews(build_human(model, lay, 2, params, pm=pm))
-    _, summary, _ = trial(model, "easy", mode, seed=2, human=wrapped)
-    assert summary.status == "finished"
-    assert (wrapped.shown > 0) == (mode == "superactive")
-
-
-def test_follower_acts_on_suggested_only_when_it_was_shown(pm):
+def test_follower_reads_the_instruction_on_screen(pm):
     lay = load_layout("easy")
     session = Session(SessionConfig(layout="easy", mode="inactive"), GreedyHuman(lay, 0, 0),
                       pm=built_in_pm())
     session.start()
     view = session.human_view()
-    target = view.graph.ready()[-1]
     follower = FollowerHuman(lay, lay.seats.human, 0)
-    follower.act(replace(view, suggested=target, instruction=None))
-    assert follower.current is None  # not shown: the follower waits
-    follower.act(replace(view, suggested=target, instruction="Please get an onion."))
-    assert follower.current == target.id
-
-
-# ------------------------------------------------------------------ sim --
-
-def test_sim_is_deterministic_per_seed():
-    def run(seed: int):
-        actions: list[str] = []
-        lay = load_layout("cramped_room")
-        human = SimHuman(lay, lay.seats.human, seed, {"initiative": 0.3})
-        original = human.act
-        human.act = lambda view: actions.append(original(view)) or actions[-1]
-        _, summary, _ = trial("sim", "cramped_room", "active", seed=seed, human=human)
-        return actions, human.said, summary.score
-
-    first, again, other = run(5), run(5), run(6)
-    assert first == again
-    assert first[0] != other[0]
-
-
-def test_reading_robot_messages_costs_ticks(pm):
-    lay = load_layout("easy")
-    sim = SimHuman(lay, lay.seats.human, 0, {"skill": 1.0, "reading_ticks": 3})
-    session = Session(SessionConfig(layout="easy", mode="inactive"), sim, pm=built_in_pm())
-    session.start()
-    view = session.human_view()
-    sim.hear(RobotMessage(0, "reply", "Okay."))
-    assert [sim.act(view) for _ in range(3)] == ["stay"] * 3 and sim.lost_ticks == 3
-    sim.act(view)
-    assert sim.lost_ticks == 3 and sim.current is not None  # reading done: back to work
-
-    def lost(reading: int) -> tuple[int, int]:
-        _, summary, human = trial("sim", "easy", "superactive", seed=0,
-                                  params={"skill": 1.0, "compliance": 1.0,
-                                          "reading_ticks": reading, "initiative": 0.0})
-        assert human.lost_ticks + human.reading == len(human.heard) * reading
-        return human.lost_ticks, summary.score
-
-    assert lost(0)[0] == 0
-    slow_lost, slow_score = lost(6)
-    assert slow_lost > 0
-    assert slow_score <= lost(0)[1]
-
-
-def test_sim_follows_instructions_as_often_as_its_compliance():
-    _, _, obedient = trial("sim", "easy", "superactive",
-                           params={"skill": 1.0, "compliance": 1.0, "reading_ticks": 0})
-    _, _, stubborn = trial("sim", "easy", "superactive",
-                           params={"skill": 1.0, "compliance": 0.0, "reading_ticks": 0})
-    assert obedient.followed > 0 and obedient.ignored == 0
-    assert stubborn.followed == 0 and stubborn.ignored > 0
-
-
-@pytest.mark.parametrize("compliance,words", [(1.0, YES), (0.0, NO)])
-def test_sim_answers_suggestions_by_compliance(compliance, words):
-    _, _, sim = trial("sim", "easy", "active", params={"compliance": compliance,
-                                                       "initiative": 0.0})
-    asked = [i for i, m in enumerate(sim.heard) if m.kind == "suggestion" and m.awaiting]
-    assert asked, "the active mode made no suggestion to answer"
-    assert sim.said and all(text in words for text in sim.said)
-    ack = sim.heard[asked[0] + 1].text
-    assert ("updated" in ack or "no longer works" in ack) if compliance else "keep" in ack
-
-
-def test_sim_talks_only_when_chat_is_allowed():
-    _, quiet, sim_quiet = trial("sim", "easy", "inactive", params={"initiative": 1.0})
-    _, chatty, sim_chatty = trial("sim", "easy", "passive", params={"initiative": 1.0})
-    assert sim_quiet.said == [] and quiet.human_messages == 0
-    assert len(sim_chatty.said) >= 3 and chatty.human_messages == len(sim_chatty.said)
-    persona_lines = {p.text for p in PHRASINGS if p.persona not in (None, sim_chatty.persona)}
-    assert not persona_lines & set(sim_chatty.said)  # keeps to one persona
+    follower.act(replace(view, instruction=None))
+    assert follower.current is None  # nothing on screen: the follower waits
+    onion = next(s for s in view.graph.ready() if s.item == "onion")
+    cell = lay.position(onion.targets[0]).cell
+    follower.act(replace(view, instruction=f"Please get an onion from the onion dispenser "
+                                           f"at {cell}."))
+    assert follower.current is not None and view.graph.get(follower.current).item == "onion"
 
 
 @pytest.mark.parametrize("layout", LAYOUTS)
@@ -273,17 +177,6 @@ def test_every_initiative_phrasing_is_understood_by_the_coordinator(layout):
     assert {p.persona for p in PHRASINGS if p.kind == "preference"} == set(PERSONAS)
 
 
-def test_initiative_requests_wait_for_their_situation(pm):
-    lay = load_layout("cramped_room")
-    view = Session(SessionConfig(layout="cramped_room"), GreedyHuman(lay, 0, 0),
-                   pm=built_in_pm()).human_view()
-    assert not WHEN["pot_full"](view) and not WHEN["soup_ready"](view)
-    sim = SimHuman(lay, lay.seats.human, 0, {"initiative": 1.0})
-    said = [sim.initiate(replace(view, tick=t)) for t in range(40)]
-    requests = {p.text for p in PHRASINGS if p.when in ("pot_full", "soup_ready")}
-    assert not requests & set(said)
-
-
 # ------------------------------------------------------------ population --
 
 def test_population_is_reproducible_and_within_its_ranges():
@@ -293,22 +186,17 @@ def test_population_is_reproducible_and_within_its_ranges():
     assert len({p.id for p in a}) == 50
     for p in a:
         assert p.model == "sim"
-        assert 0 <= p.params["skill"] <= 1 and 0 <= p.params["compliance"] <= 1
-        assert 0 <= p.params["initiative"] <= 1
-        assert 1 <= p.params["reading_ticks"] <= 4
-    skill = mean(p.params["skill"] for p in a)
-    assert 0.6 < skill < 0.82  # Beta(5, 2) has mean 0.71
-    assert mean(p.params["initiative"] for p in a) < 0.3  # Beta(1.5, 8): mean 0.16
+        SimParams.model_validate(p.params)  # every draw is a valid sim
+        assert 0 <= p.params["skill"] <= 1 and 0 <= p.params["trust"] <= 1
 
 
-def test_population_spec_is_validated_and_used():
-    spec = PopulationSpec(skill=(50, 1), reading_ticks=(0, 0))
-    people = sample_population(5, seed=1, spec=spec)
-    assert all(p.params["skill"] > 0.8 and p.params["reading_ticks"] == 0 for p in people)
-    with pytest.raises(ValidationError):
-        PopulationSpec(skill=(0, 1))
-    with pytest.raises(ValidationError):
-        PopulationSpec(reading_ticks=(3, 1))
+def test_the_default_population_is_the_fitted_file():
+    spec = default_population()
+    assert POPULATION_FILE.is_file()
+    assert set(spec.params) <= set(SimParams.model_fields)
+    people = sample_population(200, seed=3)
+    skill = mean(p.params["skill"] for p in people)
+    assert abs(skill - spec.params["skill"].beta.mean) < 0.05
     assert sample_population(0, seed=1) == []
 
 

@@ -1,0 +1,81 @@
+"""The adaptive mode's switching rule on constructed estimates (plugins/feedback_modes)."""
+
+from __future__ import annotations
+
+import pytest
+from hrtml_plugins.feedback_modes.adaptive import AdaptiveMode
+
+from hrtml_core.framework.capability import Estimates, HumanCapability, LLMCapability
+from hrtml_core.framework.feedback import ModeView
+from hrtml_core.kitchen import load_layout
+
+T = 0.5
+
+
+@pytest.mark.parametrize("human,llm,level", [
+    (0.6, 0.3, "passive"),       # C_h > T, C_l < T (and far below): the human leads
+    (0.6, 0.48, "active"),       # C_h > T, C_l < T but within the margin
+    (0.3, 0.8, "superactive"),   # C_h < T, C_l > T: the robot closes the gap
+    (0.3, 0.3, "passive"),       # both below: frequent advice would mislead
+    (0.3, 0.47, "active"),       # both below, the LLM nearly there
+    (0.6, 0.8, "active"),        # both above: peers
+])
+def test_the_papers_four_cases(human, llm, level):
+    assert AdaptiveMode(lead=0.25).target(T, human, llm) == level
+
+
+def test_a_human_far_ahead_gets_quiet_and_silence_when_the_llm_cannot_help():
+    mode = AdaptiveMode(lead=0.2)
+    assert mode.target(0.2, 0.7, 0.8) == "passive"
+    assert AdaptiveMode(lead=0.2).target(0.5, 0.9, 0.2) == "inactive"
+
+
+def test_costly_talk_steps_the_level_down():
+    assert AdaptiveMode().target(T, 0.3, 0.8, interruption=0.9) == "active"
+    assert AdaptiveMode().target(T, 0.6, 0.8, interruption=0.9) == "passive"
+
+
+def test_hysteresis_needs_more_than_the_margin_to_flip_back():
+    mode = AdaptiveMode(margin=0.05)
+    assert mode.target(T, 0.3, 0.8) == "superactive"
+    assert mode.target(T, 0.53, 0.8) == "superactive"  # above T, not by the margin
+    assert mode.target(T, 0.56, 0.8) == "active"
+
+
+def views(stats: dict[str, float], ticks: range) -> list[ModeView]:
+    return [ModeView(tick=t, tick_seconds=0.25, ticks_total=240, stats=stats) for t in ticks]
+
+
+def test_observe_starts_waits_for_evidence_then_switches_once_it_holds():
+    mode = AdaptiveMode(start="passive", warmup_seconds=6, settle_seconds=2, dwell_seconds=10)
+    weak = {"task": T, "human": 0.2, "llm": 0.9, "interruption": 0.1}
+    switches = [s for v in views(weak, range(0, 60)) if (s := mode.observe(v))]
+    assert [(s.from_mode, s.to_mode) for s in switches] == [("adaptive", "passive"),
+                                                            ("passive", "superactive")]
+    assert switches[1].reason["tick"] == 24 + 8  # 6 s warm-up, then held for 2 s
+    assert mode.current() == "superactive" and mode.shows_instruction(
+        ModeView(tick=61, tick_seconds=0.25, ticks_total=240, new_human_assignment=True))
+    # the dwell: an estimate swinging back at once does not switch again within 10 s
+    strong = {**weak, "human": 0.9}
+    later = [s for v in views(strong, range(60, 70)) if (s := mode.observe(v))]
+    assert later == []
+
+
+def test_inactive_closes_the_chat():
+    mode = AdaptiveMode(start="inactive")
+    mode.observe(views({"task": T, "human": 0.5, "llm": 0.5}, range(1))[0])
+    assert mode.current() == "inactive" and not mode.human_can_chat()
+    with pytest.raises(ValueError):
+        AdaptiveMode(start="loud")
+
+
+def test_the_estimates_come_from_what_the_robot_observes():
+    est = Estimates.for_layout(load_layout("hard"))
+    assert est.task == pytest.approx(0.73)
+    human, llm = HumanCapability(), LLMCapability()
+    start_h, start_l = human.value, llm.value
+    for _ in range(20):
+        human.tick(had_subtask=True, stood_still=True)
+        llm.call(fallback=True, latency_ms=5000, tick_seconds=0.25, attempts=3)
+        llm.advised(False)
+    assert human.value < start_h and llm.value < start_l

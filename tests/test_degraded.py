@@ -1,0 +1,78 @@
+"""The `degraded` backend: latency charged on the virtual clock, error rates, its --llm form."""
+
+from __future__ import annotations
+
+import pytest
+from helpers import built_in_pm, start_situation
+from hrtml_plugins.humans import GreedyHuman
+from hrtml_plugins.llm_backends.degraded import DegradedBackend, parse_spec
+from hrtml_plugins.llm_backends.rules.backend import RulesBackend
+
+from hrtml_core.errors import HrtmlError
+from hrtml_core.framework.session import Session, SessionConfig
+from hrtml_core.kitchen import load_layout
+from hrtml_core.reasoning.caller import Reasoner
+from hrtml_core.reasoning.requests import RequestKind
+from hrtml_core.reasoning.select import choose, resolve_backend
+
+
+def test_the_llm_form_parses_and_bad_parameters_are_one_line_errors(pm):
+    backend = resolve_backend("degraded:rules?latency=1.5&misread=0.1", pm)
+    assert isinstance(backend, DegradedBackend)
+    assert backend.params.latency == 1.5 and backend.params.misread == 0.1
+    assert backend.params.bad_advice == 0.2  # the documented default
+    assert choose("degraded", pm).name == "degraded"
+    assert parse_spec(None)[0] == "rules" and parse_spec("?seed=3")[1].seed == 3
+    for bad, word in (("rules?latncy=1", "latncy"), ("rules?misread=2", "misread"),
+                      ("rules?latency=1&latency=2", "twice"), ("degraded:rules", "itself")):
+        with pytest.raises(HrtmlError, match=word):
+            parse_spec(bad)
+
+
+def test_latency_is_charged_on_the_virtual_clock_without_waiting(pm):
+    lay = load_layout("easy")
+
+    def first_robot_move(llm: str) -> tuple[int, float]:
+        session = Session(SessionConfig(layout="easy", mode="inactive", backend=llm,
+                                        seconds=10), GreedyHuman(lay, lay.seats.human, 0),
+                          pm=built_in_pm())
+        robot = session.seats.robot
+        start = session.kitchen.reset().chefs[robot].cell
+        calls = []
+        session.manager.record = lambda r: (calls.append(r), session._note_call(r))
+        for tick in range(40):
+            session.tick()
+            if session.state.chefs[robot].cell != start:
+                return tick, max(c.latency_ms for c in calls)
+        return 40, max(c.latency_ms for c in calls)
+
+    fast, fast_ms = first_robot_move("rules")
+    slow, slow_ms = first_robot_move("degraded:rules?latency=2&spread=0&wrong_assign=0")
+    assert fast <= 2 and slow >= 8  # 2 s of thinking at 0.25-s ticks
+    assert slow_ms >= 2000 > fast_ms
+
+
+def test_error_rates_grow_with_task_complexity():
+    d = DegradedBackend("rules?capability=0.5")
+    easy, hard = load_layout("easy"), load_layout("hard")
+    assert d.rate(0.2, easy) < 0.2 < d.rate(0.2, hard) <= 0.4
+    assert d.rate(0.0, hard) == 0
+
+
+@pytest.mark.parametrize("kind", [RequestKind.ASSIGN, RequestKind.CLASSIFY])
+def test_errors_are_injected_and_counted(kind):
+    situation = start_situation("hard")
+    if kind == RequestKind.CLASSIFY:
+        from dataclasses import replace
+
+        situation = replace(situation, message="I'll do the serving")
+    rules = Reasoner(RulesBackend())
+    always = Reasoner(DegradedBackend("rules?latency=0&misread=1&wrong_assign=1"),
+                      fallback=RulesBackend())
+    never = Reasoner(DegradedBackend("rules?latency=0&misread=0&wrong_assign=0"),
+                     fallback=RulesBackend())
+    right = rules.call(kind, situation).answer
+    assert never.call(kind, situation).answer == right
+    wrong = [always.call(kind, situation) for _ in range(5)]
+    assert any(w.answer != right or w.record.fallback for w in wrong)
+    assert sum(always.backend.injected.values()) >= 5
