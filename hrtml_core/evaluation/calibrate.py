@@ -246,7 +246,7 @@ Evaluate = Callable[[PopulationSpec], Figures]
 
 
 def fit(start: PopulationSpec, knobs: Sequence[Knob], evaluate: Evaluate, targets: Targets,
-        budget: int, step: float = 0.25,
+        budget: int, step: float = 0.15,
         progress: Callable[[int, float, float], None] | None = None) -> FitResult:
     """Coordinate search within the knobs' bounds: try each knob up and down by `step`
     of its range, keep what lowers the loss, halve the step after a sweep without gain.

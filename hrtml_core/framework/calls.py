@@ -4,8 +4,9 @@ Three ways a call runs, by backend and clock:
 - inline backends (rules, replay) answer at once, in the loop;
 - with the virtual clock, a slow backend is asked in the loop (wall time does
   not matter there), and its answer takes effect only after as many ticks as
-  its measured latency spans (plus any simulated latency it reports,
-  `Completion.virtual_seconds`): slow models are charged honestly;
+  its measured latency spans (or the simulated latency it reports,
+  `Completion.virtual_seconds`, which then stands for the whole call):
+  slow models are charged honestly;
 - with the wall clock, the call runs on a worker thread and its answer is
   applied, in the loop, on the first tick after it arrives.
 In every case `done` runs on the loop's thread, where it re-checks the answer
@@ -66,7 +67,9 @@ class CallRunner:
         if self.virtual:
             start, charged = time.perf_counter(), self.reasoner.virtual_seconds
             result = work()
-            took = time.perf_counter() - start + self.reasoner.virtual_seconds - charged
+            virtual = self.reasoner.virtual_seconds - charged
+            # A simulated latency stands for the whole call: the same trial, every time.
+            took = virtual if virtual > 0 else time.perf_counter() - start
             lag = math.floor(took / self.tick_seconds)
             if lag == 0:
                 done(result)

@@ -120,7 +120,6 @@ class Reasoner:
         backend's failure (only when no fallback is left)."""
         kind = request.kind
         start = time.perf_counter()
-        deadline = start + self.deadlines[kind]
         errors: list[str] = []
         tokens_in = tokens_out = 0
         outcome = "ok"
@@ -128,7 +127,7 @@ class Reasoner:
         virtual = 0.0
         while attempts < self.max_attempts:
             attempts += 1
-            remaining = deadline - time.perf_counter() - virtual
+            remaining = self.deadlines[kind] - _spent(start, virtual)
             if remaining <= 0:
                 outcome = "timeout"
                 errors.append("deadline passed")
@@ -147,19 +146,19 @@ class Reasoner:
             tokens_out += completion.tokens_out
             virtual += completion.virtual_seconds
             self.virtual_seconds += completion.virtual_seconds
-            if time.perf_counter() + virtual > deadline:
+            if _spent(start, virtual) > self.deadlines[kind]:
                 outcome = "timeout"
                 errors.append(f"no answer within {self.deadlines[kind]:g} s")
                 break
             answer, problems = self._validate(request, completion)
             if answer is not None and not problems:
-                return CallResult(answer, self._record(request, start - virtual, tokens_in,
-                                                       tokens_out, "ok", False, attempts,
-                                                       errors, answer))
+                return CallResult(answer, self._record(request, _spent(start, virtual),
+                                                       tokens_in, tokens_out, "ok", False,
+                                                       attempts, errors, answer))
             outcome = "invalid"
             errors.extend(problems)
             request.messages = request.messages + _retry_messages(completion, problems)
-        return self._fall_back(request, start - virtual, tokens_in, tokens_out, outcome,
+        return self._fall_back(request, start, virtual, tokens_in, tokens_out, outcome,
                                attempts, errors)
 
     # ---------------------------------------------------------------------
@@ -186,7 +185,8 @@ class Reasoner:
                 return None, _pydantic_problems(exc)
         return answer, check_answer(request.kind, answer, request.situation)
 
-    def _fall_back(self, request, start, tokens_in, tokens_out, outcome, attempts, errors):
+    def _fall_back(self, request, start, virtual, tokens_in, tokens_out, outcome, attempts,
+                   errors):
         if self.fallback is None or self.fallback is self.backend:
             raise RuntimeError(f"{request.kind.value}: no valid answer and no fallback: "
                                + "; ".join(errors))
@@ -195,16 +195,16 @@ class Reasoner:
         if answer is None:
             raise RuntimeError(f"the fallback gave no valid {request.kind.value} answer: "
                                + "; ".join(problems))
-        record = self._record(request, start, tokens_in, tokens_out, outcome, True, attempts,
-                              errors + problems, answer)
+        record = self._record(request, _spent(start, virtual), tokens_in, tokens_out, outcome,
+                              True, attempts, errors + problems, answer)
         return CallResult(answer, record, errors)
 
-    def _record(self, request, start, tokens_in, tokens_out, outcome, fallback, attempts,
+    def _record(self, request, seconds, tokens_in, tokens_out, outcome, fallback, attempts,
                 errors, answer) -> CallRecord:
         return CallRecord(
             kind=request.kind.value,
             backend=self.backend.name,
-            latency_ms=(time.perf_counter() - start) * 1000,
+            latency_ms=seconds * 1000,
             tokens_in=tokens_in,
             tokens_out=tokens_out,
             outcome=outcome,
@@ -219,6 +219,12 @@ class Reasoner:
         if self._pool is not None:
             self._pool.shutdown(wait=False, cancel_futures=True)
             self._pool = None
+
+
+def _spent(start: float, virtual: float) -> float:
+    """The call's time so far: a simulated backend's reported latency stands for all of it
+    (so a simulation is reproducible), else the time measured."""
+    return virtual if virtual > 0 else time.perf_counter() - start
 
 
 def _pydantic_problems(exc: ValidationError) -> list[str]:
