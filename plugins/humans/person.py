@@ -6,7 +6,7 @@ Each behaviour comes from one mechanism with its own parameter (docs/humans.md):
   facts are missing is invisible to the person's own choices; doing it teaches them;
   earlier trials teach each fact with chance `learning`; an unknown *place* costs
   `SEARCH_SECONDS` of looking the first time.
-- **choosing** (`skill`): the nearest known step, the ones they said they would do
+- **choosing** (`skill`; mistakes in mistakes.py): the nearest known step, the ones they said they would do
   first; with chance `SLIP + (1 - SLIP) * gap` a decision is a mistake (idling, a wrong
   ingredient into the pot, standing in the other chef's way), where
   `gap = max(0, 1 - skill / T)` is how far the kitchen's coordination demand T
@@ -34,7 +34,8 @@ import random
 from typing import Any
 
 from hrtml_plugins.humans.base import SimulatedHuman
-from hrtml_plugins.humans.knowledge import INGREDIENTS, Knowledge, Trust, facts_of
+from hrtml_plugins.humans.knowledge import Knowledge, Trust, facts_of
+from hrtml_plugins.humans.mistakes import MISTAKE_SECONDS, errand_action, start_mistake
 from hrtml_plugins.humans.phrasings import (
     NO,
     PERSONAS,
@@ -51,17 +52,13 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from hrtml_core.framework.capability import task_complexity
 from hrtml_core.framework.humans import HumanView, RobotMessage
-from hrtml_core.framework.robot import Goal
 from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask, TaskType
 from hrtml_core.kitchen.layout import Layout
-from hrtml_core.kitchen.usable import usable
 from hrtml_core.reasoning.instructions import cost_from
 
 SLIP = 0.05
 """Mistake chance per decision even for someone whose skill covers the kitchen."""
-MISTAKE_SECONDS = 3.0
-"""How long a mistake lasts: standing idle, or lingering in the other chef's way."""
 DECIDE_SECONDS = 0.75
 """Thinking what to do next, by oneself: `DECIDE_SECONDS * (1 + 3 * gap)`; an instruction
 followed needs none."""
@@ -280,48 +277,10 @@ class SimHuman(SimulatedHuman):
         return pick.id
 
     def _start_mistake(self, view: HumanView) -> None:
-        kinds = ["idle", "block"]
-        items = [i for i in INGREDIENTS if view.layout.dispensers(i)]
-        if items and view.state.chefs[view.chef].held is None:
-            kinds.append("wrong_ingredient")
-        kind = self._pick_rng.choice(kinds)
-        self.mistakes[kind] += 1
-        until = view.tick + self._ticks(MISTAKE_SECONDS)
+        kind = start_mistake(self, view)
         if kind == "idle":
             self.busy += self._ticks(MISTAKE_SECONDS)
             self.idle_ticks += self._ticks(MISTAKE_SECONDS)
-        elif kind == "block":
-            cells = sorted(self.agent.blocking) or sorted(view.layout.free_cells)
-            self._errand = ("block", self._pick_rng.choice(cells), until + 8)
-        else:
-            self._errand = ("wrong_ingredient", self._pick_rng.choice(items), until + 40)
-
-    def _errand_action(self, view: HumanView) -> str | None:
-        """One action of the mistake under way, or None when it is over."""
-        kind, what, until = self._errand
-        me = view.state.chefs[view.chef]
-        if view.tick >= until:
-            self._errand = None
-            return None
-        ex = self.agent.executor
-        if kind == "block":
-            goal = Goal(destination=what, label="in the way")
-        elif me.held is None:
-            goal = Goal(targets=tuple(p.id for p in view.layout.dispensers(what)),
-                        label=f"get {what}")
-        elif getattr(me.held, "name", None) == what:
-            pots = tuple(p.id for p in view.layout.pots
-                         if usable(view.layout, p.id, me.held, view.state))
-            if not pots:
-                self._errand = None
-                return None
-            goal = Goal(targets=pots, label=f"{what} in the pot")
-        else:
-            self._errand = None
-            return None
-        if ex.goal != goal:
-            ex.set_goal(goal)
-        return ex.act(view.state)
 
     # --------------------------------------------------------------- act ---
     def act(self, view: HumanView) -> str:
@@ -338,7 +297,7 @@ class SimHuman(SimulatedHuman):
         gap = self.params.pace * math.exp(self._pace_rng.gauss(0, PACE_SPREAD))
         self._next_press = view.tick + max(1.0, gap / self.tick_s)
         if self._errand is not None:
-            action = self._errand_action(view)
+            action = errand_action(self, view)
             if action is not None:
                 return action
         before = self.current
