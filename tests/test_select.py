@@ -14,8 +14,9 @@ from hrtml_core.reasoning.select import BackendSpecError, choose, resolve_backen
 BUNDLED = "llama.cpp, bundled SmolLM2-135M-Instruct"
 UNKNOWN = ("unknown --llm value 'nope'; accepted forms: auto; rules; local; local:PATH.gguf; "
            "replay:DB; PROVIDER/MODEL (litellm, e.g. openai/gpt-4o, ollama/llama3.1); "
-           "NAME[:ARG] (a registered backend). Registered backends: litellm, local, replay, "
-           "rules")
+           "degraded:INNER?k=v&... (latency, misread, bad_advice, wrong_assign); "
+           "NAME[:ARG] (a registered backend). Registered backends: degraded, litellm, local, "
+           "replay, rules")
 
 
 @pytest.fixture

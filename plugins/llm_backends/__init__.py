@@ -92,5 +92,4 @@ def register_llm_backends(register: Register) -> None:
              describe=_degraded_reason,
              missing="degraded: name the inner backend after the colon "
                      "(degraded:rules?latency=2.5), or plain 'degraded'",
-             forms=("degraded", "degraded:INNER?latency=S&misread=P&bad_advice=P&"
-                    "wrong_assign=P"))
+             forms=("degraded:INNER?k=v&... (latency, misread, bad_advice, wrong_assign)",))
