@@ -13,26 +13,20 @@ T = 0.5
 
 
 @pytest.mark.parametrize("human,llm,level", [
-    (0.6, 0.3, "passive"),       # C_h > T, C_l < T (and far below): the human leads
-    (0.6, 0.48, "active"),       # C_h > T, C_l < T but within the margin
+    (0.55, 0.3, "passive"),      # C_h > T, C_l < T: the human leads the robot; it asks little
     (0.3, 0.8, "superactive"),   # C_h < T, C_l > T: the robot closes the gap
     (0.3, 0.3, "passive"),       # both below: frequent advice would mislead
-    (0.3, 0.47, "active"),       # both below, the LLM nearly there
-    (0.6, 0.8, "active"),        # both above: peers
+    (0.55, 0.8, "active"),       # both above: peers
+    (0.3, 0.45, "superactive"),  # an LLM a little short of T still instructs (llm_slack)
+    (0.7, 0.8, "inactive"),      # the human far ahead: nothing to add
 ])
-def test_the_papers_four_cases(human, llm, level):
-    assert AdaptiveMode(lead=0.25).target(T, human, llm) == level
-
-
-def test_a_human_far_ahead_gets_quiet_and_silence_when_the_llm_cannot_help():
-    mode = AdaptiveMode(lead=0.2)
-    assert mode.target(0.2, 0.7, 0.8) == "passive"
-    assert AdaptiveMode(lead=0.2).target(0.5, 0.9, 0.2) == "inactive"
+def test_the_papers_four_cases_and_the_two_additions(human, llm, level):
+    assert AdaptiveMode(lead=0.1, llm_slack=0.1).target(T, human, llm) == level
 
 
 def test_costly_talk_steps_the_level_down():
     assert AdaptiveMode().target(T, 0.3, 0.8, interruption=0.9) == "active"
-    assert AdaptiveMode().target(T, 0.6, 0.8, interruption=0.9) == "passive"
+    assert AdaptiveMode().target(T, 0.55, 0.8, interruption=0.9) == "passive"
 
 
 def test_hysteresis_needs_more_than_the_margin_to_flip_back():

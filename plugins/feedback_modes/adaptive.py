@@ -9,17 +9,25 @@ human's parameter), HRT-ML proposes:
     C_h < T, C_l < T  -> passive to active  (frequent advice would mislead)
     C_h > T, C_l > T  -> active              (peers, at a comfortable pace)
 
-hrtml's reading of it (`target`):
+hrtml's reading of it (`target`), adjusted by what the simulated study showed
+(docs/evaluation.md): proactive suggestions bind the robot to a division of labour
+that costs a capable partner more than it gives, and replies to a partner who
+needs none cost reading time, so:
 
-- "passive to active" is active when C_l is within `margin` of T, else passive;
-- when the human leads by more than `lead` (C_h > T + lead), advice has little to
-  add and costs reading: passive, and inactive if the LLM is also short of T by
-  more than `lead` (its replies would be misread requests);
+- C_h > T + `lead` (the human leads clearly): inactive, nothing to add;
+- T < C_h < T + `lead`: active when C_l > T - `llm_slack`, else passive;
+- C_h < T: superactive when C_l > T - `llm_slack` (the robot closes the gap),
+  else passive (frequent advice would mislead);
 - talk that costs this person much (the interruption estimate above
   `interruption_limit`: they stand still after most messages) steps the level
   down one (superactive -> active -> passive).
 
-Decisions are per participant and per trial: it starts at `start` and decides
+`llm_slack` lets an LLM a little below T still instruct: an instruction that is
+right most of the time still beats the person's own mistakes when they are out
+of their depth.
+
+Decisions are per participant and per trial: it starts at `start` (inactive: it
+says nothing until it has seen the person play) and decides
 after `warmup_seconds` of evidence; afterwards a comparison only flips when an
 estimate crosses its threshold by more than `margin`, and a new level must hold
 for `settle_seconds`, the last switch being `dwell_seconds` old. Every switch
@@ -51,15 +59,16 @@ def _above(previous: bool | None, value: float, threshold: float, margin: float)
 class AdaptiveMode:
     name = "adaptive"
 
-    def __init__(self, every_seconds: float = 20.0, margin: float = 0.05, lead: float = 0.25,
-                 settle_seconds: float = 2.0, dwell_seconds: float = 10.0,
-                 warmup_seconds: float = 6.0, interruption_limit: float = 0.75,
-                 start: str = "passive") -> None:
+    def __init__(self, every_seconds: float = 20.0, margin: float = 0.03, lead: float = 0.1,
+                 llm_slack: float = 0.1, settle_seconds: float = 2.0,
+                 dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
+                 interruption_limit: float = 0.75, start: str = "inactive") -> None:
         if start not in LEVELS:
             raise ValueError(f"start must be one of {LEVELS}, not {start!r}")
         self.every_seconds = every_seconds
         self.margin = margin
         self.lead = lead
+        self.llm_slack = llm_slack
         self.settle_seconds = settle_seconds
         self.dwell_seconds = dwell_seconds
         self.warmup_seconds = warmup_seconds
@@ -98,17 +107,15 @@ class AdaptiveMode:
         """The level for these estimates (keeps the hysteresis state between calls)."""
         m = self.margin
         self._human_above = _above(self._human_above, human, task, m)
-        self._llm_above = _above(self._llm_above, llm, task, m)
+        self._llm_above = _above(self._llm_above, llm, task - self.llm_slack, m)
         self._leads = _above(self._leads, human, task + self.lead, m)
         self._costly = _above(self._costly, interruption, self.interruption_limit, m)
         if self._leads:
-            goal = "inactive" if llm < task - self.lead else "passive"
-        elif not self._human_above and self._llm_above:
-            goal = "superactive"
-        elif self._human_above and self._llm_above:
-            goal = "active"
+            goal = "inactive"
+        elif self._human_above:
+            goal = "active" if self._llm_above else "passive"
         else:
-            goal = "active" if llm >= task - m else "passive"
+            goal = "superactive" if self._llm_above else "passive"
         if self._costly:
             goal = {"superactive": "active", "active": "passive"}.get(goal, goal)
         return goal
