@@ -13,27 +13,37 @@ T = 0.5
 
 
 @pytest.mark.parametrize("human,llm,level", [
-    (0.55, 0.3, "passive"),      # C_h > T, C_l < T: the human leads the robot; it asks little
     (0.3, 0.8, "superactive"),   # C_h < T, C_l > T: the robot closes the gap
     (0.3, 0.3, "passive"),       # both below: frequent advice would mislead
-    (0.55, 0.8, "active"),       # both above: peers
     (0.3, 0.45, "superactive"),  # an LLM a little short of T still instructs (llm_slack)
-    (0.7, 0.8, "inactive"),      # the human far ahead: nothing to add
+    (0.55, 0.3, "inactive"),     # C_h > T, C_l < T: the human leads, nothing to add
+    (0.55, 0.65, "inactive"),    # C_h > T, C_l above T but not strong
+    (0.55, 0.8, "superactive"),  # C_h > T, C_l strong: right instructions save decisions
 ])
-def test_the_papers_four_cases_and_the_two_additions(human, llm, level):
-    assert AdaptiveMode(lead=0.1, llm_slack=0.1).target(T, human, llm) == level
+def test_the_rule_on_constructed_estimates(human, llm, level):
+    assert AdaptiveMode(llm_slack=0.1, strong=0.72).target(T, human, llm) == level
 
 
 def test_costly_talk_steps_the_level_down():
-    assert AdaptiveMode().target(T, 0.3, 0.8, interruption=0.9) == "active"
-    assert AdaptiveMode().target(T, 0.55, 0.8, interruption=0.9) == "passive"
+    assert AdaptiveMode().target(T, 0.3, 0.8, interruption=0.95) == "active"
+    assert AdaptiveMode().target(T, 0.3, 0.3, interruption=0.95) == "passive"
+
+
+def test_auto_start_takes_the_level_of_the_first_estimates():
+    slow = {"task": 0.73, "human": 0.5, "llm": 0.68, "interruption": 0.3}
+    fast = {**slow, "llm": 0.85}
+    easy = {**slow, "task": 0.21}
+    for stats, level in ((slow, "superactive"), (fast, "superactive"), (easy, "inactive")):
+        mode = AdaptiveMode()
+        first = mode.observe(views(stats, range(1))[0])
+        assert first is not None and (first.from_mode, first.to_mode) == ("adaptive", level)
 
 
 def test_hysteresis_needs_more_than_the_margin_to_flip_back():
-    mode = AdaptiveMode(margin=0.05)
+    mode = AdaptiveMode(margin=0.05, strong=0.9)
     assert mode.target(T, 0.3, 0.8) == "superactive"
     assert mode.target(T, 0.53, 0.8) == "superactive"  # above T, not by the margin
-    assert mode.target(T, 0.56, 0.8) == "active"
+    assert mode.target(T, 0.56, 0.8) == "inactive"
 
 
 def views(stats: dict[str, float], ticks: range) -> list[ModeView]:

@@ -9,15 +9,17 @@ human's parameter), HRT-ML proposes:
     C_h < T, C_l < T  -> passive to active  (frequent advice would mislead)
     C_h > T, C_l > T  -> active              (peers, at a comfortable pace)
 
-hrtml's reading of it (`target`), adjusted by what the simulated study showed
-(docs/evaluation.md): proactive suggestions bind the robot to a division of labour
-that costs a capable partner more than it gives, and replies to a partner who
-needs none cost reading time, so:
+hrtml's reading of it (`target`) keeps the two cases where the human is out of
+their depth and changes the two where they are not, after what the simulated
+study showed (docs/evaluation.md): proactive suggestions bind the robot to a
+division of labour that costs more than it gives, and talk to a partner who
+needs none costs their time; only a robot that is right saves them anything:
 
-- C_h > T + `lead` (the human leads clearly): inactive, nothing to add;
-- T < C_h < T + `lead`: active when C_l > T - `llm_slack`, else passive;
 - C_h < T: superactive when C_l > T - `llm_slack` (the robot closes the gap),
   else passive (frequent advice would mislead);
+- C_h > T: superactive when C_l is above `strong` (and T): its answers valid, on
+  time and carried out, its instructions save even a capable partner decisions;
+  else inactive (the human leads; the robot has nothing to add);
 - talk that costs this person much (the interruption estimate above
   `interruption_limit`: they stand still after most messages) steps the level
   down one (superactive -> active -> passive).
@@ -26,8 +28,9 @@ needs none cost reading time, so:
 right most of the time still beats the person's own mistakes when they are out
 of their depth.
 
-Decisions are per participant and per trial: it starts at `start` (inactive: it
-says nothing until it has seen the person play) and decides
+Decisions are per participant and per trial: it starts at `start` (`auto`: the
+level the rule gives on the first tick, from T, the priors and the first calls:
+a slow LLM is visible at once) and decides
 after `warmup_seconds` of evidence; afterwards a comparison only flips when an
 estimate crosses its threshold by more than `margin`, and a new level must hold
 for `settle_seconds`, the last switch being `dwell_seconds` old. Every switch
@@ -47,6 +50,8 @@ from hrtml_plugins.feedback_modes.basic import (
 from hrtml_core.framework.feedback import ModeSwitch, ModeView
 
 LEVELS = ("inactive", "passive", "active", "superactive")
+AUTO = "auto"
+"""Start at the level the rule gives for the first estimates (T, the priors, first calls)."""
 
 
 def _above(previous: bool | None, value: float, threshold: float, margin: float) -> bool:
@@ -59,16 +64,17 @@ def _above(previous: bool | None, value: float, threshold: float, margin: float)
 class AdaptiveMode:
     name = "adaptive"
 
-    def __init__(self, every_seconds: float = 20.0, margin: float = 0.03, lead: float = 0.1,
+    def __init__(self, every_seconds: float = 20.0, margin: float = 0.03,
                  llm_slack: float = 0.1, settle_seconds: float = 2.0,
                  dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
-                 interruption_limit: float = 0.75, start: str = "inactive") -> None:
-        if start not in LEVELS:
-            raise ValueError(f"start must be one of {LEVELS}, not {start!r}")
+                 interruption_limit: float = 0.9, strong: float = 0.72,
+                 start: str = AUTO) -> None:
+        if start not in (*LEVELS, AUTO):
+            raise ValueError(f"start must be one of {(*LEVELS, AUTO)}, not {start!r}")
         self.every_seconds = every_seconds
         self.margin = margin
-        self.lead = lead
         self.llm_slack = llm_slack
+        self.strong = strong
         self.settle_seconds = settle_seconds
         self.dwell_seconds = dwell_seconds
         self.warmup_seconds = warmup_seconds
@@ -79,19 +85,19 @@ class AdaptiveMode:
         self._current: str | None = None
         self._human_above: bool | None = None
         self._llm_above: bool | None = None
-        self._leads: bool | None = None
+        self._strong: bool | None = None
         self._costly: bool | None = None
         self._candidate: str | None = None
         self._candidate_since = 0
         self._switched_at = 0
 
     def _mode(self) -> FixedMode:
-        mode = self._modes[self._current or self.start]
+        mode = self._modes[self.current()]
         mode.every_seconds = self.every_seconds
         return mode
 
     def current(self) -> str:
-        return self._current or self.start
+        return self._current or (self.start if self.start != AUTO else "inactive")
 
     def human_can_chat(self) -> bool:
         return self._mode().human_can_chat()
@@ -108,14 +114,12 @@ class AdaptiveMode:
         m = self.margin
         self._human_above = _above(self._human_above, human, task, m)
         self._llm_above = _above(self._llm_above, llm, task - self.llm_slack, m)
-        self._leads = _above(self._leads, human, task + self.lead, m)
+        self._strong = _above(self._strong, llm, max(task, self.strong), m)
         self._costly = _above(self._costly, interruption, self.interruption_limit, m)
-        if self._leads:
-            goal = "inactive"
-        elif self._human_above:
-            goal = "active" if self._llm_above else "passive"
-        else:
+        if not self._human_above:
             goal = "superactive" if self._llm_above else "passive"
+        else:
+            goal = "superactive" if self._strong else "inactive"
         if self._costly:
             goal = {"superactive": "active", "active": "passive"}.get(goal, goal)
         return goal
@@ -129,9 +133,10 @@ class AdaptiveMode:
             "task": stats["task"], "human": stats["human"], "llm": stats["llm"],
             "interruption": interruption, "tick": view.tick}
         if self._current is None:
-            self._current = self.start
+            self._current = self.start if self.start != AUTO else self.target(
+                stats["task"], stats["human"], stats["llm"], interruption)
             self._switched_at = -10**6  # the start is no switch: the first may come early
-            return ModeSwitch("adaptive", self.start, {**reason, "why": "start"})
+            return ModeSwitch("adaptive", self._current, {**reason, "why": "start"})
         if view.tick * view.tick_seconds < self.warmup_seconds:
             return None
         goal = self.target(stats["task"], stats["human"], stats["llm"], interruption)
