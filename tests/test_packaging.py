@@ -14,7 +14,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 ROOTS = {"hrtml_core": "hrtml_core", "hrtml_plugins": "plugins", "hrtml_prompts": "prompts"}
-DATA = {".toml", ".txt", ".md", ".html", ".css", ".js", ".layout"}
+DATA = {".toml", ".txt", ".md", ".html", ".css", ".js", ".layout", ".json"}
 
 
 def shipped_on_disk() -> set[str]:

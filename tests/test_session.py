@@ -204,23 +204,26 @@ def test_prompts_are_told_the_ticks_left_of_this_trial_not_the_layouts():
     assert context.kitchen.ticks_left == session.ticks_total == 120
 
 
-def test_the_managers_pick_is_hidden_from_the_human_unless_the_mode_shows_it():
-    views = []
+def test_the_managers_pick_reaches_the_human_only_as_a_shown_instruction():
+    import dataclasses
+
+    from hrtml_core.framework.humans import HumanView
+
+    assert "suggested" not in {f.name for f in dataclasses.fields(HumanView)}
+    shown = []
 
     class Watcher(ScriptedHuman):
         def act(self, view):
-            views.append((view.suggested, view.instruction))
+            shown.append(view.instruction)
             return "stay"
 
-    for mode, shown in (("passive", False), ("superactive", True)):
-        views.clear()
+    for mode, instructs in (("passive", False), ("superactive", True)):
+        shown.clear()
         session = Session(SessionConfig(layout="easy", mode=mode, seconds=10), Watcher(),
                           pm=built_in_pm())
         session.run()
         assert session.suggested is not None  # the Manager did pick a subtask for the human
-        assert all((s is None) == (i is None) for s, i in views)
-        assert any(s is not None for s, _ in views) == shown
-
+        assert any(i is not None for i in shown) == instructs
 
 def test_the_judge_option_asks_the_backend_beside_the_loop():
     def judged(judge: bool) -> int:

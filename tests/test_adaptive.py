@@ -1,0 +1,85 @@
+"""The adaptive mode's switching rule on constructed estimates (plugins/feedback_modes)."""
+
+from __future__ import annotations
+
+import pytest
+from hrtml_plugins.feedback_modes.adaptive import AdaptiveMode
+
+from hrtml_core.framework.capability import Estimates, HumanCapability, LLMCapability
+from hrtml_core.framework.feedback import ModeView
+from hrtml_core.kitchen import load_layout
+
+T = 0.5
+
+
+@pytest.mark.parametrize("human,llm,level", [
+    (0.3, 0.8, "superactive"),   # C_h < T, C_l > T: the robot closes the gap
+    (0.3, 0.3, "passive"),       # both below: frequent advice would mislead
+    (0.3, 0.45, "superactive"),  # an LLM a little short of T still instructs (llm_slack)
+    (0.55, 0.3, "inactive"),     # C_h > T, C_l < T: the human leads, nothing to add
+    (0.55, 0.65, "inactive"),    # C_h > T, C_l above T but not strong
+    (0.55, 0.8, "superactive"),  # C_h > T, C_l strong: right instructions save decisions
+])
+def test_the_rule_on_constructed_estimates(human, llm, level):
+    assert AdaptiveMode(llm_slack=0.1, strong=0.72).target(T, human, llm) == level
+
+
+def test_costly_talk_steps_the_level_down():
+    assert AdaptiveMode().target(T, 0.3, 0.8, interruption=0.95) == "active"
+    assert AdaptiveMode().target(T, 0.3, 0.3, interruption=0.95) == "passive"
+
+
+def test_auto_start_takes_the_level_of_the_first_estimates():
+    slow = {"task": 0.73, "human": 0.5, "llm": 0.68, "interruption": 0.3}
+    fast = {**slow, "llm": 0.85}
+    easy = {**slow, "task": 0.21}
+    for stats, level in ((slow, "superactive"), (fast, "superactive"), (easy, "inactive")):
+        mode = AdaptiveMode()
+        first = mode.observe(views(stats, range(1))[0])
+        assert first is not None and (first.from_mode, first.to_mode) == ("adaptive", level)
+
+
+def test_hysteresis_needs_more_than_the_margin_to_flip_back():
+    mode = AdaptiveMode(margin=0.05, strong=0.9)
+    assert mode.target(T, 0.3, 0.8) == "superactive"
+    assert mode.target(T, 0.53, 0.8) == "superactive"  # above T, not by the margin
+    assert mode.target(T, 0.56, 0.8) == "inactive"
+
+
+def views(stats: dict[str, float], ticks: range) -> list[ModeView]:
+    return [ModeView(tick=t, tick_seconds=0.25, ticks_total=240, stats=stats) for t in ticks]
+
+
+def test_observe_starts_waits_for_evidence_then_switches_once_it_holds():
+    mode = AdaptiveMode(start="passive", warmup_seconds=6, settle_seconds=2, dwell_seconds=10)
+    weak = {"task": T, "human": 0.2, "llm": 0.9, "interruption": 0.1}
+    switches = [s for v in views(weak, range(0, 60)) if (s := mode.observe(v))]
+    assert [(s.from_mode, s.to_mode) for s in switches] == [("adaptive", "passive"),
+                                                            ("passive", "superactive")]
+    assert switches[1].reason["tick"] == 24 + 8  # 6 s warm-up, then held for 2 s
+    assert mode.current() == "superactive" and mode.shows_instruction(
+        ModeView(tick=61, tick_seconds=0.25, ticks_total=240, new_human_assignment=True))
+    # the dwell: an estimate swinging back at once does not switch again within 10 s
+    strong = {**weak, "human": 0.9}
+    later = [s for v in views(strong, range(60, 70)) if (s := mode.observe(v))]
+    assert later == []
+
+
+def test_inactive_closes_the_chat():
+    mode = AdaptiveMode(start="inactive")
+    mode.observe(views({"task": T, "human": 0.5, "llm": 0.5}, range(1))[0])
+    assert mode.current() == "inactive" and not mode.human_can_chat()
+    with pytest.raises(ValueError):
+        AdaptiveMode(start="loud")
+
+
+def test_the_estimates_come_from_what_the_robot_observes():
+    est = Estimates.for_layout(load_layout("hard"))
+    assert est.task == pytest.approx(0.73)
+    human, llm = HumanCapability(), LLMCapability()
+    start_h, start_l = human.value, llm.value
+    for _ in range(20):
+        human.tick(had_subtask=True, stood_still=True)
+        llm.call(fallback=True, latency_ms=5000, tick_seconds=0.25, attempts=3)
+        llm.advised(False)
+    assert human.value < start_h and llm.value < start_l
