@@ -1,8 +1,9 @@
-"""The built-in prompt set (package `hrtml_prompts`): data, and the hook that registers it.
+"""The built-in prompt sets (package `hrtml_prompts`): data, and the hook that registers them.
 
-The set lives in ``default/`` as text files. The format, the loader and the resolution of
+``default/`` (after HRT-ML's prompts) and ``small/`` (compact, for local models under
+about 1B parameters: the ``local`` backend's default) are folders of text files. The format, the loader and the resolution of
 ``--prompts`` are in the core, :mod:`hrtml_core.reasoning.prompts` (see ``docs/llm.md``);
-this package only registers ``default`` through ``register_prompt_sets``.
+this package only registers them through ``register_prompt_sets``.
 """
 
 from __future__ import annotations
@@ -12,22 +13,35 @@ from pathlib import Path
 from hrtml_core.hookspecs import Register, hookimpl
 from hrtml_core.reasoning.prompts import DEFAULT_SET, PromptSet, load_prompt_set
 
-DEFAULT_SET_DIR = Path(__file__).resolve().parent / "default"
+HERE = Path(__file__).resolve().parent
+DEFAULT_SET_DIR = HERE / "default"
+SMALL_SET = "small"
+SMALL_SET_DIR = HERE / SMALL_SET
 
-_default: PromptSet | None = None
+_loaded: dict[str, PromptSet] = {}
+
+
+def _built_in(name: str, folder: Path) -> PromptSet:
+    if name not in _loaded:
+        _loaded[name] = load_prompt_set(folder, name=name)
+    return _loaded[name]
 
 
 def default_prompt_set() -> PromptSet:
-    """The built-in set, loaded (and validated) once per process."""
-    global _default
-    if _default is None:
-        _default = load_prompt_set(DEFAULT_SET_DIR, name=DEFAULT_SET)
-    return _default
+    """The default set, loaded (and validated) once per process."""
+    return _built_in(DEFAULT_SET, DEFAULT_SET_DIR)
+
+
+def small_prompt_set() -> PromptSet:
+    """The compact set for small local models, loaded once per process."""
+    return _built_in(SMALL_SET, SMALL_SET_DIR)
 
 
 @hookimpl
 def register_prompt_sets(register: Register) -> None:
     register(DEFAULT_SET, default_prompt_set)
+    register(SMALL_SET, small_prompt_set)
 
 
-__all__ = ["DEFAULT_SET_DIR", "default_prompt_set", "register_prompt_sets"]
+__all__ = ["DEFAULT_SET_DIR", "SMALL_SET", "SMALL_SET_DIR", "default_prompt_set",
+           "register_prompt_sets", "small_prompt_set"]

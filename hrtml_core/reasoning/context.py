@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from hrtml_core.kitchen.actions import ACTION_OF
+from hrtml_core.kitchen.layout import Layout
 from hrtml_core.kitchen.render import describe_item, describe_soup, render_state
 from hrtml_core.kitchen.state import Soup
 from hrtml_core.reasoning.requests import ChefView, Context, KitchenView, RequestKind, Situation
@@ -10,7 +11,7 @@ from hrtml_core.reasoning.requests import ChefView, Context, KitchenView, Reques
 
 def kitchen_view(situation: Situation) -> KitchenView:
     layout, state = situation.layout, situation.state
-    lines = []
+    lines, contents = [], []
     for p in layout.positions:
         item = state.objects.get(p.cell)
         if p.is_counter and item is None:
@@ -23,6 +24,8 @@ def kitchen_view(situation: Situation) -> KitchenView:
         elif p.is_pot:
             what = ", empty"
         lines.append(f"{p.id}: {p.kind} at {p.cell}{what}")
+        if what and what != ", empty":
+            contents.append(f"{p.kind} {p.id}: {what[2:].removeprefix('holding ')}")
     empty = [str(p.id) for p in layout.counters if p.cell not in state.objects]
     if empty:
         lines.append("empty counters: " + ", ".join(empty))
@@ -42,7 +45,17 @@ def kitchen_view(situation: Situation) -> KitchenView:
         positions=lines,
         chefs=chefs,
         picture=render_state(layout, state),
+        places=places(layout),
+        contents=contents,
     )
+
+
+def places(layout: Layout) -> list[str]:
+    """The kitchen's fixed places by kind with their position ids, one line per kind."""
+    kinds: dict[str, list[str]] = {}
+    for p in layout.positions:
+        kinds.setdefault(p.kind, []).append(str(p.id))
+    return [f"{kind}: {', '.join(ids)}" for kind, ids in kinds.items()]
 
 
 def build_context(kind: RequestKind, situation: Situation) -> Context:

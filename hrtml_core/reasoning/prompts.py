@@ -79,14 +79,43 @@ VARIABLES: dict[str, str] = {
     "human": "the human's state: cell, facing, what they hold, their subtask",
     "free": "the chefs waiting for a subtask (\"robot\", \"human\", \"robot and human\", \"nobody\")",
     "graph": "the current subtask graph, one line per subtask, then the edge costs",
-    "open_subtasks": "the graph's lines for subtasks that may be assigned now "
-                     "(READY_TO_EXECUTE or EMERGENCY)",
+    "open_subtasks": "the subtasks that may be assigned now (READY_TO_EXECUTE or "
+                     "EMERGENCY), one short line each",
     "message": "the human's message",
     "history": "the conversation so far, one line per message",
     "query_type": "the message's query type (1 structure, 2 preference, 3 temporary), or empty",
     "events": "what happened since the last judgement, one line per event",
+    "places": "the kitchen's fixed places by kind, with their position ids (no contents)",
+    "contents": "what lies on counters and in pots now, one line each",
+    "plan": "the subtask graph, one short line per subtask (no priorities or edge costs)",
 }
 """The variables every template may use, from the request's `Context`."""
+
+STATIC_VARIABLES: frozenset[str] = frozenset({"kind", "layout", "schema", "places"})
+"""Variables whose text stays the same for a kind through a trial. A template's *static
+part* is its text before the first other variable (a partial using one counts as one);
+it is rendered byte-identical on every call of that kind in a trial, so a backend can
+keep it evaluated (the local backend's warm prefix). Prompts put it first."""
+
+
+class Messages(list):  # type: ignore[type-arg]
+    """Rendered chat messages, knowing where their static part ends.
+
+    ``static = (i, n)``: messages before ``i`` and the first ``n`` characters of message
+    ``i`` are the static part (``None``: not known). A plain list to everything else.
+    """
+
+    static: tuple[int, int] | None = None
+
+    def static_text(self) -> str:
+        """The static part as one string (roles and contents), for comparing calls."""
+        if self.static is None:
+            return ""
+        i, n = self.static
+        parts = [f"[{m['role']}]\n{m['content']}" for m in self[:i]]
+        if i < len(self):
+            parts.append(f"[{self[i]['role']}]\n{self[i]['content'][:n]}")
+        return "\n".join(parts)
 
 
 class PromptSetError(HrtmlError):
@@ -116,6 +145,15 @@ class Template:
     def identifiers(self) -> set[str]:
         return {i for _, t in self.messages for i in t.get_identifiers()}
 
+    def static_split(self, dynamic: set[str]) -> tuple[int, string.Template]:
+        """Where the static part ends: the message holding the first `dynamic` variable and
+        its text before that variable (the whole template when none is dynamic)."""
+        for index, (_, text) in enumerate(self.messages):
+            for m in string.Template.pattern.finditer(text.template):
+                if (m.group("named") or m.group("braced")) in dynamic:
+                    return index, string.Template(text.template[:m.start()])
+        return len(self.messages), string.Template("")
+
 
 @dataclass
 class PromptSet:
@@ -137,10 +175,24 @@ class PromptSet:
             values[name] = partial.substitute(values).strip()
         return values
 
-    def render(self, kind: RequestKind, context: Context) -> list[dict[str, str]]:
+    def dynamic_names(self) -> set[str]:
+        """Variables and partials whose text may change between calls in a trial."""
+        dynamic = set(VARIABLES) - STATIC_VARIABLES
+        return dynamic | {name for name, partial in self.partials.items()
+                          if set(partial.get_identifiers()) & dynamic}
+
+    def render(self, kind: RequestKind, context: Context) -> Messages:
         values = self.variables(kind, context)
-        return [{"role": role, "content": text.substitute(values).strip()}
-                for role, text in self.template_for(kind, context).messages]
+        template = self.template_for(kind, context)
+        out = Messages({"role": role, "content": text.substitute(values).strip()}
+                       for role, text in template.messages)
+        index, head = template.static_split(self.dynamic_names())
+        if index < len(out):
+            prefix = head.substitute(values).lstrip()
+            out.static = (index, len(prefix) if prefix.strip() else 0)
+        else:
+            out.static = (index, 0)
+        return out
 
     def __call__(self, kind: RequestKind, context: Context) -> list[dict[str, str]]:
         return self.render(kind, context)
@@ -288,7 +340,7 @@ def context_variables(kind: RequestKind, context: Context) -> dict[str, str]:
     k = context.kitchen
     chefs = {c.role: _chef_line(c) for c in k.chefs}
     graph_lines = context.graph.splitlines()
-    open_lines = [ln.strip() for ln in graph_lines
+    open_lines = [compact_line(ln) for ln in graph_lines
                   if ln.strip().startswith("[") and (" READY_TO_EXECUTE" in ln
                                                      or " EMERGENCY" in ln)]
     free = " and ".join(context.free) if context.free else "nobody"
@@ -311,8 +363,36 @@ def context_variables(kind: RequestKind, context: Context) -> dict[str, str]:
         "history": _lines(list(context.history), "(nothing said yet)"),
         "query_type": "" if context.query_type is None else str(context.query_type),
         "events": _lines(list(context.events), "(none)"),
+        "places": _lines(list(k.places), "(unknown)"),
+        "contents": _lines(list(k.contents), "nothing on the counters, the pots are empty"),
+        "plan": _lines([compact_line(ln) for ln in graph_lines
+                        if ln.strip().startswith("[")], "(no graph yet)"),
     }
 
+
+_STATUS_WORDS = {"READY_TO_EXECUTE": "ready", "NOT_READY": "waiting", "SUCCESS": "done",
+                 "EXECUTING": "in progress", "EMERGENCY": "urgent", "FAILURE": "failed",
+                 "UNKNOWN": "new"}
+
+
+def compact_line(line: str) -> str:
+    """A graph line, short: "[1] Put onion in pot @3,24 waiting, after 0, prefers human"."""
+    head, *parts = line.strip().split("; ")
+    m = re.match(r"\[(\d+)\] (.*) \((\w+), (?:positions ([\d,]*)|cell (.*?))\) (\w+)"
+                 r"(?: notes: (.*))?$", head)
+    if m is None:
+        return line.strip()
+    sid, name, _, where, cell, status, notes = m.groups()
+    words = [f"[{sid}] {name} " + (f"@{where}" if where is not None else f"to {cell}")
+             + f" {_STATUS_WORDS.get(status, status.lower())}"]
+    for part in parts:
+        if part.startswith("parents ") and part != "parents -":
+            words.append("after " + part[8:])
+        elif part.startswith(("prefers ", "assigned to ")):
+            words.append(part)
+    if notes:
+        words.append(f"note: {notes}")
+    return ", ".join(words)
 
 
 # ---------------------------------------------------------- resolving ----
@@ -355,8 +435,10 @@ def make_renderer(prompt_set: PromptSet | str | Path | None = None,
 
 __all__ = [
     "DEFAULT_SET",
+    "STATIC_VARIABLES",
     "TEMPLATE_NAMES",
     "VARIABLES",
+    "Messages",
     "PromptSet",
     "PromptSetError",
     "Template",

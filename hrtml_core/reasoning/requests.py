@@ -113,6 +113,10 @@ class KitchenView(BaseModel):
     """One line per position: "7: counter at (3, 0), holding an onion"."""
     chefs: list[ChefView]
     picture: str
+    places: list[str] = Field(default_factory=list)
+    """The fixed places by kind, "pots: 3, 24" (the same all trial: a static prompt part)."""
+    contents: list[str] = Field(default_factory=list)
+    """What lies on counters and in pots now: "counter 7: an onion"."""
 
 
 class Context(BaseModel):

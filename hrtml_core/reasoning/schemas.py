@@ -1,0 +1,287 @@
+"""Answer schemas built from the situation: an answer can only name what exists now.
+
+The response models (requests.py) say what shape an answer has; these JSON schemas say,
+for one request, which values it may hold: subtask ids, position ids, task types, chef
+names and query types are enums of the values that exist right now. A backend that
+decodes under a schema (the ``local`` backend's guided decoder, llama.cpp grammars,
+structured outputs) then cannot name a subtask that is not in the graph, a counter that
+is not there or a chef that does not exist. The game checks (checks.py) still run: a
+revision that would break the recipe is refused as before, only more rarely.
+
+The schemas use a small subset of JSON schema that a decoder can follow token by token:
+``const``, ``enum``, objects (every property required, in order, no others), strings with
+``maxLength``, arrays with ``items`` or ``prefixItems`` and item counts, and ``anyOf`` of
+objects told apart by their leading properties (each a ``const`` or ``enum``).
+:func:`admits` checks a value against such a schema (tests, and the decoder's own check).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from hrtml_core.graph.progress import feasible, finishes
+from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask, TaskType
+from hrtml_core.graph.validation import allowed_tiles
+from hrtml_core.reasoning.requests import RequestKind, Situation
+
+Schema = dict[str, Any]
+
+ROLES = ["robot", "human"]
+TEXT = 100
+"""Characters of a free sentence (reply, instruction, suggestion, question)."""
+NAME = 32
+"""Characters of a subtask's name."""
+
+
+def const(value: Any) -> Schema:
+    return {"const": value}
+
+
+def enum(values: list[Any]) -> Schema:
+    """One of `values`; a single value is a const, none at all is an error (no answer)."""
+    values = list(dict.fromkeys(_freeze(v) for v in values))
+    values = [_thaw(v) for v in values]
+    if not values:
+        raise ValueError("an enum needs at least one value")
+    return const(values[0]) if len(values) == 1 else {"enum": values}
+
+
+def text(max_length: int = TEXT) -> Schema:
+    return {"type": "string", "maxLength": max_length}
+
+
+def obj(**properties: Schema) -> Schema:
+    """An object with exactly these properties, all required, in this order."""
+    return {"type": "object", "properties": properties, "required": list(properties),
+            "additionalProperties": False}
+
+
+def array(items: Schema, min_items: int = 0, max_items: int = 8) -> Schema:
+    return {"type": "array", "items": items, "minItems": min_items,
+            "maxItems": max(min_items, max_items)}
+
+
+def one_of(branches: list[Schema]) -> Schema:
+    return branches[0] if len(branches) == 1 else {"anyOf": branches}
+
+
+def _freeze(v: Any) -> Any:
+    return tuple(_freeze(x) for x in v) if isinstance(v, list) else v
+
+
+def _thaw(v: Any) -> Any:
+    return [_thaw(x) for x in v] if isinstance(v, tuple) else v
+
+
+# ------------------------------------------------------------- per kind ----
+
+def _classify(s: Situation) -> Schema:
+    return one_of([obj(query_type=enum([1, 2, 3]), question=const("")),
+                   obj(query_type=const(0), question=text())])
+
+
+def _assign(s: Situation) -> Schema:
+    graph = s.graph
+    options: dict[str, list[int | None]] = {}
+    for who in ROLES:
+        ids: list[int | None] = []
+        if graph is not None and who in s.free:
+            held = s.state.chefs[s.chef_index(who)].held
+            ids = [n.id for n in graph.subtasks if n.status in OPEN_STATUSES
+                   and n.assignee in (None, who) and feasible(n, held, s.layout)]
+        options[who] = [*ids, None]
+    branches = []
+    for robot in options["robot"]:
+        human = [h for h in options["human"] if h is None or h != robot]
+        branches.append(obj(robot_subtask=const(robot), human_subtask=enum(human),
+                            instruction=text(80)))
+    return one_of(branches)
+
+
+def _judge(s: Situation) -> Schema:
+    graph = s.graph
+    events = [e for e in s.events if e.chef is not None]
+    ids = []
+    if graph is not None:
+        ids = [n.id for n in graph.subtasks
+               if n.status in (Status.READY_TO_EXECUTE, Status.EXECUTING, Status.EMERGENCY)
+               and any(finishes(e, n) for e in events)]
+    if not ids:
+        return obj(finished_subtask_ids=const([]))
+    return obj(finished_subtask_ids=array(enum(ids), 0, min(len(ids), len(events))))
+
+
+def _position_ids(s: Situation, task_type: TaskType, item: str | None) -> list[int]:
+    tiles = allowed_tiles(task_type, item)
+    return [p.id for p in s.layout.positions if p.tile in tiles]
+
+
+def subtask_schema(s: Situation, new_id: int) -> Schema:
+    """A new subtask (add, emergency): a branch per task type and item, targets that fit."""
+    items = sorted(set(s.order.ingredients if s.order else ("onion",)) | {"dish", "soup"})
+    tail = {"name": text(NAME), "preferred": enum([*ROLES, None]), "notes": text(60)}
+    branches = []
+    for task_type in (TaskType.GETTING, TaskType.PUTTING):
+        for item in items:
+            targets = _position_ids(s, task_type, item)
+            if targets:
+                branches.append(obj(task_type=const(task_type.value), item=const(item),
+                                    id=const(new_id), targets=array(enum(targets), 1, 3),
+                                    **tail))
+    pots = _position_ids(s, TaskType.OPERATING, None)
+    if pots:
+        branches.append(obj(task_type=const(TaskType.OPERATING.value), item=const(None),
+                            id=const(new_id), targets=array(enum(pots), 1, 3), **tail))
+    cells = [list(c) for c in s.layout.free_cells]
+    branches.append(obj(task_type=const(TaskType.MOVING.value), item=const(None),
+                        id=const(new_id), destination=enum(cells), **tail))
+    return one_of(branches)
+
+
+def _new_id(s: Situation) -> int:
+    return max((n.id for n in s.graph.subtasks), default=-1) + 1 if s.graph else 0
+
+
+def _handoff_op(s: Situation) -> Schema | None:
+    graph = s.graph
+    if graph is None:
+        return None
+    gets = [n.id for n in graph.subtasks if n.task_type == TaskType.GETTING and n.item
+            and n.status != Status.SUCCESS
+            and any(n.id in k.parents and k.task_type == TaskType.PUTTING and k.item == n.item
+                    for k in graph.subtasks)]
+    counters = [p.id for p in s.layout.counters if p.cell not in s.state.objects]
+    if not gets or not counters:
+        return None
+    return obj(op=const("handoff"), after=enum(gets), counter=enum(counters),
+               giver=enum(ROLES), taker=enum(ROLES))
+
+
+def _notes_op(ids: list[int]) -> Schema:
+    return obj(op=const("notes"), ids=array(enum(ids), 1, 4), notes=text(60),
+               preferred=enum(ROLES))
+
+
+def revision_ops(s: Situation, query_type: int | None) -> list[Schema]:
+    """The revision operations an answer of this query type may hold, with existing ids."""
+    ids = [n.id for n in s.graph.subtasks] if s.graph is not None else []
+    if not ids:
+        return []
+    if query_type == 2:
+        return [_notes_op(ids)]
+    if query_type == 3:
+        return [obj(op=const("emergency"), subtask=subtask_schema(s, _new_id(s)))]
+    ops = [obj(op=const("add"), subtask=subtask_schema(s, _new_id(s)),
+               children=array(enum(ids), 0, 3)),
+           obj(op=const("remove"), id=enum(ids)),
+           obj(op=const("set_parents"), id=enum(ids), parents=array(enum(ids), 0, 3))]
+    handoff = _handoff_op(s)
+    return ops if handoff is None else [handoff, *ops]
+
+
+def _revise(s: Situation) -> Schema:
+    ops = revision_ops(s, s.query_type)
+    least = 1 if s.query_type in (2, 3) and ops else 0
+    most = 2 if s.query_type == 2 else 1  # one structural change: new ids cannot clash
+    revisions = array(one_of(ops), least, most) if ops else const([])
+    return obj(revisions=revisions, reply=text())
+
+
+def _suggest(s: Situation) -> Schema:
+    ops = [op for op in (_handoff_op(s),) if op is not None]
+    if s.graph is not None and s.graph.subtasks:
+        ops.append(_notes_op([n.id for n in s.graph.subtasks]))
+    revisions = array(one_of(ops), 0, 2) if ops else const([])
+    return obj(coordinator_suggestion=text(), preference_suggestion=text(),
+               revisions=revisions)
+
+
+def _step(s: Situation, sid: int, task_type: TaskType, item: str | None,
+          targets: Schema, parents: list[int]) -> Schema:
+    return obj(id=const(sid), name=text(NAME), task_type=const(task_type.value),
+               item=const(item), targets=targets, parents=const(parents))
+
+
+def _generate(s: Situation) -> Schema:
+    """The procedure as a schema: a get and a put per ingredient, cook, dish, plate, serve.
+
+    The model chooses the names and which dispensers each get may use; the ids, parents
+    and pots follow from the recipe (pots are all of them: the soup is cooked where its
+    ingredients went).
+    """
+    ingredients = list(s.order.ingredients) if s.order else []
+    pots = [p.id for p in s.layout.pots]
+    steps: list[Schema] = []
+    puts = []
+    for item in ingredients:
+        get = len(steps)
+        where = [p.id for p in s.layout.dispensers(item)] or [p.id for p in s.layout.counters]
+        steps.append(_step(s, get, TaskType.GETTING, item, array(enum(where), 1, len(where)),
+                           []))
+        steps.append(_step(s, get + 1, TaskType.PUTTING, item, const(pots), [get]))
+        puts.append(get + 1)
+    cook = len(steps)
+    dishes = [p.id for p in s.layout.dispensers("dish")] or [p.id for p in s.layout.counters]
+    steps.append(_step(s, cook, TaskType.OPERATING, None, const(pots), puts))
+    steps.append(_step(s, cook + 1, TaskType.GETTING, "dish",
+                       array(enum(dishes), 1, len(dishes)), [cook]))
+    steps.append(_step(s, cook + 2, TaskType.GETTING, "soup", const(pots), [cook, cook + 1]))
+    serving = [p.id for p in s.layout.serving]
+    steps.append(_step(s, cook + 3, TaskType.PUTTING, "soup", const(serving), [cook + 2]))
+    return obj(subtasks={"type": "array", "prefixItems": steps, "items": False,
+                         "minItems": len(steps), "maxItems": len(steps)})
+
+
+BUILDERS: dict[RequestKind, Callable[[Situation], Schema]] = {
+    RequestKind.GENERATE_GRAPH: _generate,
+    RequestKind.CLASSIFY: _classify,
+    RequestKind.REVISE: _revise,
+    RequestKind.SUGGEST: _suggest,
+    RequestKind.ASSIGN: _assign,
+    RequestKind.JUDGE: _judge,
+}
+
+
+def answer_schema(kind: RequestKind, situation: Situation) -> Schema:
+    """The JSON schema of an answer to `kind` in `situation`, with enums of what exists."""
+    return BUILDERS[kind](situation)
+
+
+# ------------------------------------------------------------- checking ----
+
+def admits(schema: Schema, value: Any) -> bool:
+    """Whether `value` (parsed JSON) is one the schema admits (the subset above)."""
+    if "const" in schema:
+        return _same(value, schema["const"])
+    if "enum" in schema:
+        return any(_same(value, v) for v in schema["enum"])
+    if "anyOf" in schema:
+        return any(admits(b, value) for b in schema["anyOf"])
+    kind = schema.get("type")
+    if kind == "object":
+        props = schema["properties"]
+        return isinstance(value, dict) and set(value) == set(props) and all(
+            admits(props[k], value[k]) for k in props)
+    if kind == "string":
+        return isinstance(value, str) and len(value) <= schema.get("maxLength", 10**9)
+    if kind == "array":
+        if not isinstance(value, list):
+            return False
+        if not schema.get("minItems", 0) <= len(value) <= schema.get("maxItems", 10**9):
+            return False
+        if "prefixItems" in schema:
+            return len(value) == len(schema["prefixItems"]) and all(
+                admits(s, v) for s, v in zip(schema["prefixItems"], value, strict=True))
+        return all(admits(schema["items"], v) for v in value)
+    raise ValueError(f"schema outside the supported subset: {schema!r}")
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    return a == b and type(a) is type(b) if not isinstance(a, list) else (
+        isinstance(b, list) and len(a) == len(b) and all(map(_same, a, b)))
+
+
+__all__ = ["BUILDERS", "Schema", "admits", "answer_schema", "revision_ops", "subtask_schema"]

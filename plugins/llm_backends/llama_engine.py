@@ -1,0 +1,184 @@
+"""llama.cpp under the guided decoder, with a warm prompt prefix per kind of request.
+
+A prompt is ordered from what never changes in a trial (instructions, the kitchen) to
+what does (the state, the graph, the message); the prompt set says where the static part
+ends (``Messages.static``). After the static part of a kind has been read once, its KV
+cache is saved (a few MB: ``llama_state_seq_get_data``); a later call of that kind
+restores it (milliseconds) and reads only its new tokens. Consecutive calls that share
+a longer prefix with what is in the context already (a retry, the same kind again) reuse
+that instead. ``stats`` counts what was read.
+
+Everything here runs under the model's lock (one llama.cpp context, one caller at a time).
+"""
+
+from __future__ import annotations
+
+import ctypes
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+SENTINEL = "\u2063\u2063static\u2063\u2063"
+"""Marks the end of the static part while the chat template renders (then removed)."""
+MAX_SAVED = 10
+"""Saved prefixes kept (one per template: 8 in a prompt set), least recently used dropped."""
+
+
+@dataclass
+class Saved:
+    tokens: list[int]
+    state: bytes
+
+
+@dataclass
+class PromptStats:
+    """Per call: tokens in the prompt, read now, reused (restored or still in the context)."""
+
+    prompt: int = 0
+    evaluated: int = 0
+    restored: bool = False
+
+
+def _lcp(a: Any, b: list[int]) -> int:
+    n = min(len(a), len(b))
+    for i in range(n):
+        if int(a[i]) != b[i]:
+            return i
+    return n
+
+
+class LlamaEngine:
+    """The decoder's :class:`~hrtml_plugins.llm_backends.guided.Engine` over one model."""
+
+    def __init__(self, model: Any) -> None:
+        import llama_cpp
+
+        self.llama_cpp = llama_cpp
+        self.model = model
+        self._pieces: list[str] | None = None
+        self._saved: OrderedDict[str, Saved] = OrderedDict()
+        self.formatter = self._formatter()
+
+    # ------------------------------------------------------- Engine API --
+    def tokenize(self, text: str) -> list[int]:
+        return self.model.tokenize(text.encode("utf-8"), add_bos=False, special=False)
+
+    def feed(self, tokens: list[int]) -> None:
+        if tokens:
+            self.model.eval(tokens)
+
+    def logits(self) -> np.ndarray:
+        ptr = self.llama_cpp.llama_get_logits_ith(self.model.ctx, -1)
+        return np.ctypeslib.as_array(ptr, shape=(self.model.n_vocab(),)).copy()
+
+    def pieces(self) -> list[str]:
+        if self._pieces is None:
+            self._pieces = [self.model.detokenize([i]).decode("utf-8", errors="replace")
+                            for i in range(self.model.n_vocab())]
+        return self._pieces
+
+    # ---------------------------------------------------------- prompts --
+    def _formatter(self) -> Any:
+        template = self.model.metadata.get("tokenizer.chat_template")
+        if not template:
+            return None
+        from llama_cpp.llama_chat_format import Jinja2ChatFormatter
+
+        def text(token: int) -> str:
+            return self.model._model.token_get_text(token) if token != -1 else ""
+
+        return Jinja2ChatFormatter(template=template, eos_token=text(self.model.token_eos()),
+                                   bos_token=text(self.model.token_bos()))
+
+    def render(self, messages: list[dict[str, str]], static: tuple[int, int] | None
+               ) -> tuple[str, int]:
+        """The prompt text for `messages`, and where its static part ends (characters)."""
+        marked = [dict(m) for m in messages]
+        if static is not None and static[0] < len(marked):
+            i, at = static
+            content = marked[i]["content"]
+            marked[i]["content"] = content[:at] + SENTINEL + content[at:]
+        if self.formatter is not None:
+            prompt = self.formatter(messages=marked).prompt
+        else:
+            prompt = "".join(f"{m['role']}: {m['content']}\n" for m in marked) + "assistant: "
+        cut = prompt.find(SENTINEL)
+        return prompt.replace(SENTINEL, ""), (cut if cut >= 0 else 0)
+
+    def prompt_tokens(self, prompt: str, static_chars: int) -> tuple[list[int], int]:
+        """The prompt's tokens, and how many of them are the static part."""
+        tokens = self.model.tokenize(prompt.encode("utf-8"), add_bos=True, special=True)
+        if static_chars <= 0:
+            return tokens, 0
+        head = self.model.tokenize(prompt[:static_chars].encode("utf-8"), add_bos=True,
+                                   special=True)
+        return tokens, _lcp(head, tokens)
+
+    # ------------------------------------------------------ warm prefix --
+    def read_prompt(self, tokens: list[int], static_len: int, key: str) -> PromptStats:
+        """Bring the context to `tokens`, reading as few as possible; logits then follow."""
+        model = self.model
+        stats = PromptStats(prompt=len(tokens))
+        here = _lcp(model.input_ids[:model.n_tokens], tokens)
+        saved = self._saved.get(key)
+        if saved is not None:
+            self._saved.move_to_end(key)
+            fits = _lcp(saved.tokens, tokens) == len(saved.tokens)
+            if fits and len(saved.tokens) > here:
+                self._restore(saved)
+                here = len(saved.tokens)
+                stats.restored = True
+            elif not fits:
+                saved = None
+        self._truncate(here)
+
+        def read(part: list[int]) -> None:
+            self.feed(part)
+            stats.evaluated += len(part)
+
+        if static_len > here and saved is None:
+            read(tokens[here:static_len])
+            here = static_len
+        if saved is None and static_len > 0 and here >= static_len:
+            self._truncate(static_len)
+            here = static_len
+            self._save(key, tokens[:static_len])
+        if here >= len(tokens):  # all cached: read the last token again for its logits
+            here = len(tokens) - 1
+            self._truncate(here)
+        read(tokens[here:])
+        return stats
+
+    def _truncate(self, n: int) -> None:
+        self.model._ctx.kv_cache_seq_rm(0, n, -1)
+        self.model.n_tokens = n
+
+    def _save(self, key: str, tokens: list[int]) -> None:
+        lc, ctx = self.llama_cpp, self.model.ctx
+        size = lc.llama_state_seq_get_size(ctx, 0)
+        buf = (ctypes.c_uint8 * size)()
+        n = lc.llama_state_seq_get_data(ctx, buf, size, 0)
+        self._saved[key] = Saved(list(tokens), ctypes.string_at(buf, n))
+        self._saved.move_to_end(key)
+        while len(self._saved) > MAX_SAVED:
+            self._saved.popitem(last=False)
+
+    def _restore(self, saved: Saved) -> None:
+        lc, ctx = self.llama_cpp, self.model.ctx
+        self.model._ctx.kv_cache_seq_rm(0, 0, -1)
+        buf = (ctypes.c_uint8 * len(saved.state)).from_buffer_copy(saved.state)
+        if lc.llama_state_seq_set_data(ctx, buf, len(saved.state), 0) != len(saved.state):
+            raise RuntimeError("llama.cpp refused a saved prompt prefix")
+        n = len(saved.tokens)
+        self.model.input_ids[:n] = saved.tokens
+        self.model.n_tokens = n
+
+    def forget(self) -> None:
+        """Drop the saved prefixes (and what is in the context)."""
+        self._saved.clear()
+        self._truncate(0)
+
+
+__all__ = ["LlamaEngine", "PromptStats"]
