@@ -12,17 +12,39 @@ from hrtml_core.cli.common import LayoutOpt, plugin_manager
 
 
 def _exchange(session: Any, text: str) -> dict[str, Any]:
-    """Send one message through a live session's Coordinator; report what changed."""
-    before = session.coordinator.graph.to_json()
-    reply = session.say(text)
+    """Send one message through a live session's Coordinator; report what changed and
+    who answered each call it made (the backend, or the rules fallback in its place)."""
+    calls: list[Any] = []
+    coordinator = session.coordinator
+    record = coordinator.record
+    coordinator.record = lambda rec: (calls.append(rec), record(rec))
+    before = coordinator.graph.to_json()
+    try:
+        reply = session.say(text)
+    finally:
+        coordinator.record = record
     return {
         "query_type": reply.query_type if reply else None,
         "reply": reply.text if reply else "",
         "awaiting_answer": bool(reply and reply.awaiting),
         "graph_before": before,
-        "graph_after": session.coordinator.graph.to_json(),
+        "graph_after": coordinator.graph.to_json(),
         "changes": list(reply.changes) if reply else [],
+        "answered_by": [{"kind": c.kind, "backend": c.backend, "fallback": c.fallback,
+                         "outcome": c.outcome, "latency_ms": round(c.latency_ms, 1)}
+                        for c in calls],
     }
+
+
+def who_answered(calls: list[dict[str, Any]]) -> str:
+    """"classify: rules; revise: local:X (fell back to rules: invalid)", for one message."""
+    parts = []
+    for c in calls:
+        kind = c["kind"].replace("_message", "").replace("_graph", "")
+        who = (f"{c['backend']} failed ({c['outcome']}), rules fallback answered"
+               if c["fallback"] else c["backend"])
+        parts.append(f"{kind}: {who}")
+    return "; ".join(parts)
 
 
 def chat_command(
@@ -51,7 +73,7 @@ def chat_command(
 
     session = Session(SessionConfig(layout=layout, mode="passive", backend=choice.value),
                       ScriptedHuman(), pm=pm, backend=resolve_backend(choice, pm))
-    session.start()
+    session.start()  # checks the backend first: a missing extra or model is one error
 
     def show(result: dict[str, Any]) -> None:
         if as_json:
@@ -61,6 +83,8 @@ def chat_command(
         typer.echo(f"robot ({kind.get(result['query_type'], 'answer')}): {result['reply']}")
         for line in result["changes"]:
             typer.echo(f"  changed: {line}")
+        if result["answered_by"]:
+            typer.echo(f"  answered by: {who_answered(result['answered_by'])}")
 
     if message:
         for text in message:

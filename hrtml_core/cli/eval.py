@@ -80,6 +80,7 @@ def eval_command(
             choice = choose(llm, pm)
             typer.echo(f"backend: {choice.describe()}", err=True)
             llm = choice.name if choice.arg is None else f"{choice.name}:{choice.arg}"
+        _check_backend(llm, pm)
         people = ev.participants(participants, humans, seed, pm=pm)
         plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
                               backend=llm, planner=planner)
@@ -103,6 +104,19 @@ def eval_command(
                    err=True)
     if run.failed:
         raise typer.Exit(1)
+
+
+def _check_backend(llm: str, pm: Any) -> None:
+    """Build the backend once and check it (key, extra, model file) before any trial, as
+    ``hrtml chat`` does, so a backend that cannot run is one error, not a failed trial
+    each. Workers build their own."""
+    from hrtml_core.reasoning.select import resolve_backend
+
+    backend = resolve_backend(llm, pm)
+    try:
+        backend.check_ready()
+    finally:
+        backend.close()
 
 
 class _progress:

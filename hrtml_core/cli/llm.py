@@ -11,7 +11,7 @@ from typing import Annotated, Any
 
 import typer
 
-from hrtml_core.cli.common import LayoutOpt, LlmOpt, PromptsOpt, QueryOpt, plugin_manager
+from hrtml_core.cli.common import LayoutOpt, LlmOpt, PromptsOpt, QueryOpt, fail, plugin_manager
 
 llm_app = typer.Typer(help="Reasoning backends: which one --llm picks, and whether it works.",
                       no_args_is_help=True)
@@ -41,16 +41,21 @@ def llm_check(
     fallback, exactly as in a session. Exits with status 0 only when every kind got a
     valid answer from the backend itself, without falling back.
     """
+    from hrtml_core.errors import HrtmlError
     from hrtml_core.reasoning.caller import Reasoner
     from hrtml_core.reasoning.prompts import make_renderer, resolve_prompt_set
     from hrtml_core.reasoning.requests import RequestKind
     from hrtml_core.reasoning.samples import sample_situation
-    from hrtml_core.reasoning.select import choose, resolve_backend
+    from hrtml_core.reasoning.select import choose, prompts_for, resolve_backend
 
     pm = plugin_manager(ctx)
     choice = choose(llm, pm)
-    backend = resolve_backend(choice, pm)
-    prompt_set = resolve_prompt_set(prompts, pm)
+    try:
+        backend = resolve_backend(choice, pm)
+        backend.check_ready()  # a missing key, extra or model file: one error, no trials
+    except HrtmlError as error:
+        raise fail(error) from None
+    prompt_set = resolve_prompt_set(prompts_for(prompts, backend), pm)
     rules = pm.registry("llm_backend").get("rules")()
     reasoner = Reasoner(backend, fallback=rules, render=make_renderer(prompt_set))
     if not as_json:
@@ -64,6 +69,7 @@ def llm_check(
                 "kind": kind.value,
                 "valid": rec.outcome == "ok" and not rec.fallback,
                 "fallback": rec.fallback,
+                "answered_by": "rules (fallback)" if rec.fallback else rec.backend,
                 "latency_ms": round(rec.latency_ms, 1),
                 "tokens_in": rec.tokens_in,
                 "tokens_out": rec.tokens_out,
@@ -88,7 +94,7 @@ def llm_check(
 
 def _print_row(row: dict[str, Any]) -> None:
     mark = "ok  " if row["valid"] else "FAIL"
-    how = "fallback (rules)" if row["fallback"] else row["outcome"]
+    how = "fallback (rules)" if row["fallback"] else f"{row['outcome']} ({row['answered_by']})"
     typer.echo(f"{mark} {row['kind']:<17} {row['latency_ms']:>9.1f} ms  "
                f"{row['tokens_in']:>5} in {row['tokens_out']:>5} out  "
                f"{row['attempts']} attempt(s), {how}")

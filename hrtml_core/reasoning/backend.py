@@ -63,6 +63,8 @@ class Backend:
     name: str = "backend"
     inline: bool = False
     choice: Choice | None = None
+    prompts: str | None = None
+    """The prompt set to use when none is named (None: the registered default)."""
 
     def complete(self, request: Request) -> Completion:
         raise NotImplementedError(f"{type(self).__name__} does not implement complete()")

@@ -41,6 +41,8 @@ class CallRecord:
 
     kind: str
     backend: str
+    """Who was asked: the backend's name, or the part of a routed backend that answered
+    (``rules``, ``local:...``); with ``fallback`` the one whose answer was replaced."""
     latency_ms: float
     tokens_in: int = 0
     tokens_out: int = 0
@@ -123,6 +125,7 @@ class Reasoner:
         tokens_in = tokens_out = 0
         outcome = "ok"
         attempts = 0
+        asked = self.backend.name
         while attempts < self.max_attempts:
             attempts += 1
             remaining = deadline - time.perf_counter()
@@ -142,14 +145,17 @@ class Reasoner:
                 continue
             tokens_in += completion.tokens_in
             tokens_out += completion.tokens_out
+            asked = completion.source or self.backend.name
             answer, problems = self._validate(request, completion)
             if answer is not None and not problems:
                 return CallResult(answer, self._record(request, start, tokens_in, tokens_out,
-                                                       "ok", False, attempts, errors, answer))
+                                                       "ok", False, attempts, errors, answer,
+                                                       asked))
             outcome = "invalid"
             errors.extend(problems)
             request.messages = request.messages + _retry_messages(completion, problems)
-        return self._fall_back(request, start, tokens_in, tokens_out, outcome, attempts, errors)
+        return self._fall_back(request, start, tokens_in, tokens_out, outcome, attempts, errors,
+                               asked)
 
     # ---------------------------------------------------------------------
     def _complete(self, request: Request, remaining: float) -> Completion:
@@ -175,7 +181,8 @@ class Reasoner:
                 return None, _pydantic_problems(exc)
         return answer, check_answer(request.kind, answer, request.situation)
 
-    def _fall_back(self, request, start, tokens_in, tokens_out, outcome, attempts, errors):
+    def _fall_back(self, request, start, tokens_in, tokens_out, outcome, attempts, errors,
+                   asked):
         if self.fallback is None or self.fallback is self.backend:
             raise RuntimeError(f"{request.kind.value}: no valid answer and no fallback: "
                                + "; ".join(errors))
@@ -185,14 +192,14 @@ class Reasoner:
             raise RuntimeError(f"the fallback gave no valid {request.kind.value} answer: "
                                + "; ".join(problems))
         record = self._record(request, start, tokens_in, tokens_out, outcome, True, attempts,
-                              errors + problems, answer)
+                              errors + problems, answer, asked)
         return CallResult(answer, record, errors)
 
     def _record(self, request, start, tokens_in, tokens_out, outcome, fallback, attempts,
-                errors, answer) -> CallRecord:
+                errors, answer, asked) -> CallRecord:
         return CallRecord(
             kind=request.kind.value,
-            backend=self.backend.name,
+            backend=asked,
             latency_ms=(time.perf_counter() - start) * 1000,
             tokens_in=tokens_in,
             tokens_out=tokens_out,

@@ -190,3 +190,6 @@ class Completion:
     text: str | None = None
     tokens_in: int = 0
     tokens_out: int = 0
+    source: str = ""
+    """Which part answered, for a backend made of several (``local+rules``: ``rules`` or
+    the model's name); empty: the backend itself."""

@@ -222,15 +222,26 @@ def describe_choice(spec: str | None, pm: HrtmlPluginManager | None) -> str:
     return choose(spec, pm).describe()
 
 
+def prompts_for(prompts: str | None, backend: ReasoningBackend) -> str | None:
+    """The prompt set a backend is prompted with: the one named, else the backend's own
+    choice (``backend.prompts``: the local backend asks for ``small`` for models under
+    about 1B parameters), else None (the registered ``default``)."""
+    if prompts:
+        return prompts
+    own = getattr(backend, "prompts", None)
+    return own if isinstance(own, str) and own else None
+
+
 def renderer_for(prompts: str | None, backend: ReasoningBackend,
                  pm: HrtmlPluginManager | None) -> Renderer | None:
-    """The renderer a session gives its Reasoner: the named or folder set, else the default
-    one for every backend that reads messages (none for the in-process rules backend)."""
+    """The renderer a session gives its Reasoner: the named or folder set, else the
+    backend's own choice, else the default one, for every backend that reads messages
+    (none for the in-process rules backend)."""
     if prompts is None and backend.inline:
         return None
     from hrtml_core.reasoning.prompts import make_renderer
 
-    return make_renderer(prompts, pm)
+    return make_renderer(prompts_for(prompts, backend), pm)
 
 
 __all__ = [
@@ -242,6 +253,7 @@ __all__ = [
     "config_path",
     "configured_llm",
     "describe_choice",
+    "prompts_for",
     "renderer_for",
     "resolve_backend",
 ]

@@ -1,4 +1,5 @@
-"""Built-in reasoning backends: `rules` (no model), `local` (llama.cpp), `litellm`, `replay`.
+"""Built-in reasoning backends: `rules` (no model), `local` (llama.cpp), `local+rules` (rules
+first, the local model where they are unsure), `litellm`, `replay`.
 
 Each factory imports its module only when the backend is built, so a missing extra
 (llama-cpp-python, litellm) or module fails only for the backend that needs it, with a
@@ -29,6 +30,17 @@ def _local_available() -> bool:
 
 def _local_reason(path: str | None) -> str:
     return "llama.cpp, " + ("GGUF file" if path else "bundled SmolLM2-135M-Instruct")
+
+
+def _routed(*args: Any, **kwargs: Any) -> Any:
+    """``local+rules``: ``RoutedBackend`` over ``LocalBackend(model_path, ...)``."""
+    from hrtml_plugins.llm_backends.routed import routed_local
+
+    return routed_local(*args, **kwargs)
+
+
+def _routed_reason(path: str | None) -> str:
+    return "rules where they read the message confidently, else " + _local_reason(path)
 
 
 def _is_model_string(value: str) -> bool:
@@ -69,6 +81,11 @@ def register_llm_backends(register: Register) -> None:
              missing="local: give a model file after the colon (local:/path/model.gguf), "
                      "or plain 'local'",
              forms=("local", "local:PATH.gguf"), available=_local_available)
+    register("local+rules", _routed, prefixes=("local+rules",), arg="optional",
+             describe=_routed_reason,
+             missing="local+rules: give a model file after the colon "
+                     "(local+rules:/path/model.gguf), or plain 'local+rules'",
+             forms=("local+rules", "local+rules:PATH.gguf"), available=_local_available)
     register("replay", _replay, prefixes=("replay",), arg="required",
              describe="answers replayed from a trial database",
              missing="replay needs the trial database: replay:PATH.db", forms=("replay:DB",))
