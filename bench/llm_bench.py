@@ -1,18 +1,25 @@
 """LLM call figures: latency, speed and answer quality of a backend, per request kind.
 
-    python bench/llm_bench.py [--llm local] [--n 5] [--layouts easy,medium,hard,...]
-                              [--kinds assign,judge_status] [--json FILE]
+    python bench/llm_bench.py [--llm local] [--n 5] [--layouts easy,medium,...]
+                              [--kinds assign,judge_status] [--prompts small] [--cold]
+                              [--json FILE]
 
-For each request kind, `--n` calls go through the full call path a session uses
-(`Reasoner`: the default prompt set, pydantic and game validation, up to 3 attempts
-within the kind's deadline, then the rules fallback). Call i uses layout i of
-`--layouts` (cycling) and, for revise, query type 1, 2, 3 in turn, so the prompts
-differ from call to call. Per kind it prints:
+For each layout and request kind, `--n` calls go through the full call path a session
+uses (`Reasoner`: the backend's prompt set unless `--prompts` names one, pydantic and
+game validation, up to 3 attempts within the kind's deadline, then the rules fallback).
+The calls of a layout are situations of one trial (`samples.trial_situation`): the
+state, the graph and the message change from call to call, the kitchen does not, as in
+a session. Kinds are interleaved (call i of every kind, then call i+1), so a kind's
+warm prefix has to survive the other kinds' calls. `--cold` turns the local backend's
+warm prefix off (every call reads its whole prompt: the figures before it). Per kind:
 
-- p50 / p95 latency of the whole call (retries included, as the game waits for it);
+- first: the latency of the first call of the kind on the first layout (cold prefix);
+- p50 / p95 latency of the other calls (retries included, as the game waits for it);
 - tokens per second: output tokens / time over all calls of the kind (prompt
   processing included, so it is what the game gets, not the decoder's peak);
-- prompt and output tokens per call (means), attempts per call (mean);
+- prompt tokens per call, and of them read (evaluated) per call, first call excluded
+  (the local backend reports them; other backends: the whole prompt), output tokens
+  (forced by the schema and chosen), attempts per call (means);
 - valid: the share of calls answered validly by the backend itself (no fallback),
   and first: the share valid at the first attempt.
 
@@ -36,12 +43,11 @@ sys.path.insert(0, str(ROOT))
 
 from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.reasoning.caller import Reasoner
-from hrtml_core.reasoning.prompts import make_renderer
 from hrtml_core.reasoning.requests import RequestKind
-from hrtml_core.reasoning.samples import sample_situation
-from hrtml_core.reasoning.select import choose, resolve_backend
+from hrtml_core.reasoning.samples import trial_situation
+from hrtml_core.reasoning.select import choose, renderer_for, resolve_backend
 
-LAYOUTS = "easy,medium,hard,cramped_room,counter_circuit"
+LAYOUTS = "easy,medium"
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -51,49 +57,70 @@ def percentile(values: list[float], q: float) -> float:
     return s[k]
 
 
-def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind]) -> dict:
+def _model_of(backend):
+    """The object that loads the model and counts what it read (local, or routed over it)."""
+    inner = getattr(backend, "model", None)
+    return inner if inner is not None and not callable(inner) else backend
+
+
+def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind],
+        prompts: str | None = None, cold: bool = False) -> dict:
     pm = get_plugin_manager()
     choice = choose(llm, pm)
     backend = resolve_backend(choice, pm)
-    load_s = 0.0
-    if hasattr(backend, "model"):  # load the model outside the timings
-        t = time.perf_counter()
-        backend.model()
-        load_s = time.perf_counter() - t
+    counter = _model_of(backend)
+    if cold and hasattr(counter, "warm_prefix"):
+        counter.warm_prefix = False
+    t = time.perf_counter()
+    backend.check_ready()  # loads a local model outside the timings
+    load_s = time.perf_counter() - t
     rules = pm.registry("llm_backend").get("rules")()
-    reasoner = Reasoner(backend, fallback=rules, render=make_renderer(None, pm))
-    rows = []
+    render = renderer_for(prompts, backend, pm) or renderer_for("default", backend, pm)
+    reasoner = Reasoner(backend, fallback=rules, render=render)
+    calls: dict[RequestKind, list] = {k: [] for k in kinds}
     try:
-        for kind in kinds:
-            calls = []
+        for layout in layouts:
             for i in range(n):
-                layout = layouts[i % len(layouts)]
-                situation = sample_situation(kind, layout, query_type=1 + i % 3)
-                rec = reasoner.call(kind, situation).record
-                calls.append(rec)
-                print(f"  {kind.value:<17} {layout:<16} {rec.latency_ms:>8.0f} ms  "
-                      f"{rec.tokens_in:>5}+{rec.tokens_out:<4} tokens  {rec.attempts} attempt(s)  "
-                      f"{'fallback: ' + rec.error[:90] if rec.fallback else 'ok'}",
-                      file=sys.stderr, flush=True)
-            lat = [c.latency_ms for c in calls]
-            out_tokens = sum(c.tokens_out for c in calls)
-            rows.append({
-                "kind": kind.value,
-                "n": n,
-                "p50_ms": round(statistics.median(lat), 1),
-                "p95_ms": round(percentile(lat, 95), 1),
-                "tokens_per_s": round(out_tokens / (sum(lat) / 1000), 1) if sum(lat) else 0.0,
-                "tokens_in_mean": round(statistics.mean(c.tokens_in for c in calls), 1),
-                "tokens_out_mean": round(out_tokens / n, 1),
-                "attempts_mean": round(statistics.mean(c.attempts for c in calls), 2),
-                "valid_share": round(sum(not c.fallback for c in calls) / n, 2),
-                "first_attempt_share": round(
-                    sum(not c.fallback and c.attempts == 1 for c in calls) / n, 2),
-                "outcomes": sorted({c.outcome for c in calls}),
-            })
+                for kind in kinds:
+                    before = len(getattr(counter, "usage", ()))
+                    rec = reasoner.call(kind, trial_situation(kind, layout, i)).record
+                    usage = list(getattr(counter, "usage", ()))[before:]
+                    read = sum(u.evaluated for _, u in usage) if usage else rec.tokens_in
+                    calls[kind].append((rec, read))
+                    print(f"  {kind.value:<17} {layout:<16} {rec.latency_ms:>8.0f} ms  "
+                          f"{rec.tokens_in:>5} in {read:>5} read {rec.tokens_out:<4} out  "
+                          f"{rec.attempts} attempt(s)  {rec.backend}  "
+                          f"{'fallback: ' + rec.error[:90] if rec.fallback else 'ok'}",
+                          file=sys.stderr, flush=True)
     finally:
         reasoner.close()
-    return {"backend": choice.describe(), "load_s": round(load_s, 2), "rows": rows}
+    rows = []
+    for kind, done in calls.items():
+        recs = [r for r, _ in done]
+        rest = recs[1:] or recs
+        lat = [c.latency_ms for c in rest]
+        out_tokens = sum(c.tokens_out for c in recs)
+        total_ms = sum(c.latency_ms for c in recs)
+        rows.append({
+            "kind": kind.value,
+            "n": len(recs),
+            "first_ms": round(recs[0].latency_ms, 1),
+            "p50_ms": round(statistics.median(lat), 1),
+            "p95_ms": round(percentile(lat, 95), 1),
+            "tokens_per_s": round(out_tokens / (total_ms / 1000), 1) if total_ms else 0.0,
+            "tokens_in_mean": round(statistics.mean(c.tokens_in for c in recs), 1),
+            "read_first": done[0][1],
+            "read_mean": round(statistics.mean(r for _, r in done[1:] or done), 1),
+            "tokens_out_mean": round(out_tokens / len(recs), 1),
+            "attempts_mean": round(statistics.mean(c.attempts for c in recs), 2),
+            "valid_share": round(sum(not c.fallback for c in recs) / len(recs), 2),
+            "first_attempt_share": round(
+                sum(not c.fallback and c.attempts == 1 for c in recs) / len(recs), 2),
+            "answered_by": sorted({c.backend for c in recs}),
+            "outcomes": sorted({c.outcome for c in recs}),
+        })
+    return {"backend": choice.describe(), "load_s": round(load_s, 2), "cold": cold,
+            "rows": rows}
 
 
 def main() -> None:
@@ -103,30 +130,34 @@ def main() -> None:
     parser.add_argument("--layouts", default=LAYOUTS, help="comma-separated layouts to cycle")
     parser.add_argument("--kinds", default=",".join(k.value for k in RequestKind),
                         help="comma-separated request kinds")
+    parser.add_argument("--prompts", help="a prompt set (default: the backend's own)")
+    parser.add_argument("--cold", action="store_true",
+                        help="no warm prefix: every call reads its whole prompt")
     parser.add_argument("--json", type=Path, help="also write the figures to this file")
     args = parser.parse_args()
     kinds = [RequestKind(k) for k in args.kinds.split(",") if k]
     load_before = os.getloadavg()
     start = time.perf_counter()
-    result = run(args.llm, args.n, args.layouts.split(","), kinds)
+    result = run(args.llm, args.n, args.layouts.split(","), kinds, args.prompts, args.cold)
     result["wall_s"] = round(time.perf_counter() - start, 1)
     result["loadavg_before"] = [round(x, 2) for x in load_before]
     result["loadavg_after"] = [round(x, 2) for x in os.getloadavg()]
     result["cpus"] = os.cpu_count()
 
     print(f"backend {result['backend']}; model load {result['load_s']} s; "
-          f"{args.n} calls per kind; {result['wall_s']} s in all")
+          f"{args.n} calls per kind and layout; prompts {args.prompts or 'own'}"
+          f"{'; cold (no warm prefix)' if args.cold else ''}; {result['wall_s']} s in all")
     print(f"load average before {result['loadavg_before']}, after {result['loadavg_after']} "
           f"({result['cpus']} CPUs)")
-    head = (f"{'kind':<17} {'p50 ms':>8} {'p95 ms':>8} {'tok/s':>6} {'in':>6} {'out':>5} "
-            f"{'tries':>5} {'valid':>6} {'first':>6}")
+    head = (f"{'kind':<17} {'1st ms':>7} {'p50 ms':>7} {'p95 ms':>7} {'in':>5} "
+            f"{'read1':>5} {'read':>5} {'out':>4} {'tries':>5} {'valid':>6}")
     print(head)
     print("-" * len(head))
     for r in result["rows"]:
-        print(f"{r['kind']:<17} {r['p50_ms']:>8.0f} {r['p95_ms']:>8.0f} {r['tokens_per_s']:>6.1f} "
-              f"{r['tokens_in_mean']:>6.0f} {r['tokens_out_mean']:>5.0f} "
-              f"{r['attempts_mean']:>5.2f} {r['valid_share']:>6.0%} "
-              f"{r['first_attempt_share']:>6.0%}")
+        print(f"{r['kind']:<17} {r['first_ms']:>7.0f} {r['p50_ms']:>7.0f} {r['p95_ms']:>7.0f} "
+              f"{r['tokens_in_mean']:>5.0f} {r['read_first']:>5} {r['read_mean']:>5.0f} "
+              f"{r['tokens_out_mean']:>4.0f} {r['attempts_mean']:>5.2f} "
+              f"{r['valid_share']:>6.0%}")
     if args.json:
         args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
 

@@ -240,7 +240,7 @@ class ThirdPartySet:
 def test_third_party_prompt_set_is_used_by_name(tmp_path: Path) -> None:
     pm = get_plugin_manager(load_entry_points=False)
     pm.register(ThirdPartySet(marked_set(tmp_path)), name="terse-plugin", origin="terse 1.0")
-    assert pm.registry("prompt_set").names() == ["default", "terse"]
+    assert pm.registry("prompt_set").names() == ["default", "small", "terse"]
     ps = resolve_prompt_set("terse", pm)
     assert ps.name == "terse"
     context = build_context(RequestKind.ASSIGN, sample_situation(RequestKind.ASSIGN))

@@ -13,9 +13,10 @@ from hrtml_core.reasoning.select import BackendSpecError, choose, resolve_backen
 
 BUNDLED = "llama.cpp, bundled SmolLM2-135M-Instruct"
 UNKNOWN = ("unknown --llm value 'nope'; accepted forms: auto; rules; local; local:PATH.gguf; "
+           "local+rules; local+rules:PATH.gguf; "
            "replay:DB; PROVIDER/MODEL (litellm, e.g. openai/gpt-4o, ollama/llama3.1); "
-           "NAME[:ARG] (a registered backend). Registered backends: litellm, local, replay, "
-           "rules")
+           "NAME[:ARG] (a registered backend). Registered backends: litellm, local, "
+           "local+rules, replay, rules")
 
 
 @pytest.fixture

@@ -193,3 +193,6 @@ class Completion:
     source: str = ""
     """Which part answered, for a backend made of several (``local+rules``: ``rules`` or
     the model's name); empty: the backend itself."""
+    confidence: float | None = None
+    """How sure the backend was of its first choice (a label's share of the probability
+    of all labels), when it can tell; a router may ignore an unsure answer."""

@@ -66,4 +66,27 @@ def _robot_picked_an_onion(s: Situation) -> Situation:
                                  "onion")])
 
 
-__all__ = ["SAMPLE_MESSAGES", "base_situation", "sample_situation"]
+def trial_situation(kind: RequestKind, layout: str | Layout, step: int) -> Situation:
+    """The `step`-th of a series of situations of one trial, all different: the sample of
+    `kind` with the first `step % 4` ready subtasks done, the human on another floor cell
+    and, for classify and revise, the sample message of query type ``1 + step % 3``.
+
+    What the benchmarks and the prompt-order tests call with: the layout stays, the state,
+    the graph and the message change, as they do from call to call in a trial.
+    """
+    s = sample_situation(kind, layout, query_type=1 + step % 3)
+    graph = s.graph
+    if graph is not None:
+        for _ in range(step % 4):
+            ready = [t for t in graph.ready() if t.id not in s.assigned.values()]
+            if ready:
+                graph.mark(ready[0].id, Status.SUCCESS)
+    cells = [c for c in s.layout.free_cells
+             if c not in {chef.cell for chef in s.state.chefs}]
+    chefs = list(s.state.chefs)
+    if cells:
+        chefs[s.human] = chefs[s.human]._replace(cell=cells[step % len(cells)])
+    return replace(s, state=s.state._replace(chefs=tuple(chefs), timestep=step * 7))
+
+
+__all__ = ["SAMPLE_MESSAGES", "base_situation", "sample_situation", "trial_situation"]

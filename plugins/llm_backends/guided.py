@@ -79,6 +79,9 @@ class Decoder:
         """Tokens fed for the answer (forced and chosen)."""
         self.chosen = 0
         """Tokens the model chose (the rest were forced by the schema)."""
+        self.shares: list[float] = []
+        """Per choice between options: the picked token's share of the candidates'
+        probability (1.0: no doubt). The first is a classification's confidence."""
         self._quote = engine.tokenize('"')
 
     # --------------------------------------------------------- plumbing --
@@ -202,6 +205,8 @@ class Decoder:
                         closers |= self.vocab.starting(c)
                     scores.append(self._best(logits, closers))
                 k = self._pick(np.array(scores))
+                p = np.exp(np.array(scores) - max(scores))
+                self.shares.append(float(p[k] / p.sum()))
                 if k == len(nexts):
                     picked = ended[0]
                     break

@@ -242,7 +242,8 @@ class LocalBackend(Backend):
                               deadline=entered + self.time_limits.get(request.kind, 60.0))
             text = decoder.decode(schema)
         self.usage.append((request.kind.value, stats))
-        return Completion(text=text, tokens_in=stats.prompt, tokens_out=decoder.fed)
+        return Completion(text=text, tokens_in=stats.prompt, tokens_out=decoder.fed,
+                          confidence=decoder.shares[0] if decoder.shares else None)
 
 
 def _own_prompts(name: str | None) -> Any:

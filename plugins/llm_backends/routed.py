@@ -6,7 +6,8 @@ mostly wrong. So each request goes to one of them:
 
 - generate_graph, assign, judge_status: rules (no model call, no cost);
 - classify_message: rules when it reads a query type (1, 2 or 3); when it is unsure (0)
-  the model scores the four labels;
+  the model scores the four labels, and its pick stands when it holds at least
+  ``MIN_CONFIDENCE`` of their probability (else the rules' clarifying question does);
 - revise_graph: rules when its reading yields changes; otherwise the model;
 - suggest: the model (the proactive suggestion is where a model has something to add).
 
@@ -32,6 +33,9 @@ from hrtml_core.reasoning.requests import (
 
 RULES_ONLY = frozenset({RequestKind.GENERATE_GRAPH, RequestKind.ASSIGN, RequestKind.JUDGE})
 MODEL_ONLY = frozenset({RequestKind.SUGGEST})
+MIN_CONFIDENCE = 0.5
+"""A model's query type counts only with at least this share of the four labels'
+probability; below it the rules' "unsure" stands (and its clarifying question)."""
 
 
 class RoutedBackend(Backend):
@@ -40,38 +44,41 @@ class RoutedBackend(Backend):
     inline = False
 
     def __init__(self, model: ReasoningBackend, rules: ReasoningBackend | None = None,
-                 label: str = "local+rules") -> None:
+                 label: str = "local+rules", min_confidence: float = MIN_CONFIDENCE) -> None:
         self.model = model
+        self.min_confidence = min_confidence
         self.rules = rules or RulesBackend()
         self.name = f"{label}({model.name})"
         self.prompts = getattr(model, "prompts", None)
         self.routed: dict[str, int] = {"rules": 0, "model": 0}
         """How many requests each side answered (benchmarks, tests)."""
 
-    def route(self, request: Request) -> Completion | None:
-        """The rules' answer when they are sure of it, else None (ask the model)."""
+    def route(self, request: Request) -> tuple[Completion | None, bool]:
+        """The rules' answer (None for suggest) and whether they are sure of it."""
         kind = request.kind
         if kind in MODEL_ONLY:
-            return None
+            return None, False
         answer = self.rules.complete(request)
-        if kind in RULES_ONLY:
-            return answer
         got = answer.answer
         if kind == RequestKind.CLASSIFY and isinstance(got, Classification):
-            return answer if got.query_type != 0 else None
+            return answer, got.query_type != 0
         if kind == RequestKind.REVISE and isinstance(got, RevisionAnswer):
-            return answer if got.revisions else None
-        return answer
+            return answer, bool(got.revisions)
+        return answer, True
 
     def complete(self, request: Request) -> Completion:
-        answer = self.route(request)
-        if answer is not None:
-            self.routed["rules"] += 1
-            answer.source = self.rules.name
-            return answer
-        self.routed["model"] += 1
+        rules, sure = self.route(request)
+        if rules is not None and sure:
+            return self._answered(rules, self.rules.name, "rules")
         completion = self.model.complete(request)
-        completion.source = self.model.name
+        unsure = completion.confidence is not None and completion.confidence < self.min_confidence
+        if rules is not None and request.kind == RequestKind.CLASSIFY and unsure:
+            return self._answered(rules, self.rules.name, "rules")  # both unsure: ask
+        return self._answered(completion, self.model.name, "model")
+
+    def _answered(self, completion: Completion, source: str, side: str) -> Completion:
+        self.routed[side] += 1
+        completion.source = source
         return completion
 
     def check_ready(self) -> None:
