@@ -83,18 +83,52 @@ def test_the_model_is_loaded_once_and_shared(check, pm):
     assert local.load_count() == 1
 
 
-def test_constrained_output_is_json_of_the_schema(check):
+def test_answers_are_admitted_by_the_situation_schema(check):
     backend = local.LocalBackend(time_limits={RequestKind.ASSIGN: 300})  # a busy machine
     from hrtml_core.reasoning.context import build_context
     from hrtml_core.reasoning.requests import Request
+    from hrtml_core.reasoning.schemas import admits, answer_schema
 
     s = sample_situation(RequestKind.ASSIGN)
     request = Request(kind=RequestKind.ASSIGN, context=build_context(RequestKind.ASSIGN, s),
-                      situation=s)  # no messages: the backend renders the default set
+                      situation=s)  # no messages: the backend renders its own (small) set
     completion = backend.complete(request)
     data = json.loads(completion.text)
+    assert admits(answer_schema(RequestKind.ASSIGN, s), data)
     RESPONSE_MODELS[RequestKind.ASSIGN].model_validate(data)
-    assert completion.tokens_in > 100 and 0 < completion.tokens_out <= 80
+    assert completion.tokens_in > 100
+    assert 0 < completion.tokens_out <= local.MAX_TOKENS[RequestKind.ASSIGN]
+
+
+def test_the_warm_prefix_reads_less_and_answers_the_same(check, pm):
+    from hrtml_core.reasoning.samples import trial_situation
+
+    answers = {}
+    for warm in (True, False):
+        backend = local.LocalBackend(warm_prefix=warm,
+                                     time_limits={k: 300 for k in RequestKind})
+        reasoner = Reasoner(backend, fallback=RulesBackend(),
+                            render=make_renderer("small", pm),
+                            deadlines={k: 300 for k in RequestKind})
+        got = []
+        for step in range(3):
+            for kind in (RequestKind.ASSIGN, RequestKind.JUDGE):
+                got.append(reasoner.call(kind, trial_situation(kind, "easy", step))
+                           .record.response_json)
+        reasoner.close()
+        answers[warm] = got
+        reads = [u.evaluated for _, u in backend.usage]
+        if warm:  # later calls of a kind restore its static part and read the rest only
+            assert reads[2] < reads[0] and reads[3] < reads[1], reads
+            assert any(u.restored for _, u in backend.usage)
+        else:
+            assert reads == [u.prompt for _, u in backend.usage]
+    assert answers[True] == answers[False]  # greedy: the cache changes the cost only
+
+
+def test_a_model_under_1b_gets_the_small_prompt_set(check):
+    backend = local.LocalBackend()
+    assert backend.info.parameters == 134_515_008 and backend.prompts == "small"
 
 
 def test_auto_picks_the_local_model_when_nothing_is_configured(monkeypatch, tmp_path, pm):

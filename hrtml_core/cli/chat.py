@@ -8,7 +8,7 @@ from typing import Annotated, Any
 
 import typer
 
-from hrtml_core.cli.common import LayoutOpt, plugin_manager
+from hrtml_core.cli.common import LayoutOpt, fail, plugin_manager
 
 
 def _exchange(session: Any, text: str) -> dict[str, Any]:
@@ -62,6 +62,7 @@ def chat_command(
     the subtask graph revised, and the robot's reply printed. Without --message,
     a prompt reads messages until an empty line or end of input.
     """
+    from hrtml_core.errors import HrtmlError
     from hrtml_core.framework.humans import ScriptedHuman
     from hrtml_core.framework.session import Session, SessionConfig
     from hrtml_core.reasoning.select import AUTO, choose, resolve_backend
@@ -71,9 +72,12 @@ def chat_command(
     if choice.spec == AUTO:
         typer.echo(f"backend: {choice.describe()}", err=True)
 
-    session = Session(SessionConfig(layout=layout, mode="passive", backend=choice.value),
-                      ScriptedHuman(), pm=pm, backend=resolve_backend(choice, pm))
-    session.start()  # checks the backend first: a missing extra or model is one error
+    try:
+        session = Session(SessionConfig(layout=layout, mode="passive", backend=choice.value),
+                          ScriptedHuman(), pm=pm, backend=resolve_backend(choice, pm))
+        session.start()  # checks the backend first: a missing extra or model is one error
+    except HrtmlError as error:
+        raise fail(error) from None
 
     def show(result: dict[str, Any]) -> None:
         if as_json:

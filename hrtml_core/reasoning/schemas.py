@@ -1,4 +1,4 @@
-"""Answer schemas built from the situation: an answer can only name what exists now.
+r"""Answer schemas built from the situation: an answer can only name what exists now.
 
 The response models (requests.py) say what shape an answer has; these JSON schemas say,
 for one request, which values it may hold: subtask ids, position ids, task types, chef
@@ -10,13 +10,15 @@ revision that would break the recipe is refused as before, only more rarely.
 
 The schemas use a small subset of JSON schema that a decoder can follow token by token:
 ``const``, ``enum``, objects (every property required, in order, no others), strings with
-``maxLength``, arrays with ``items`` or ``prefixItems`` and item counts, and ``anyOf`` of
+``maxLength`` (and, for a text that must not be blank, ``minLength`` 1 and the pattern
+``\S``), arrays with ``items`` or ``prefixItems`` and item counts, and ``anyOf`` of
 objects told apart by their leading properties (each a ``const`` or ``enum``).
 :func:`admits` checks a value against such a schema (tests, and the decoder's own check).
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -31,7 +33,7 @@ ROLES = ["robot", "human"]
 TEXT = 100
 """Characters of a free sentence (reply, instruction, suggestion, question)."""
 NAME = 32
-"""Characters of a subtask's name."""
+"""Characters of a new subtask's name."""
 
 
 def const(value: Any) -> Schema:
@@ -47,8 +49,16 @@ def enum(values: list[Any]) -> Schema:
     return const(values[0]) if len(values) == 1 else {"enum": values}
 
 
-def text(max_length: int = TEXT) -> Schema:
-    return {"type": "string", "maxLength": max_length}
+SOME_TEXT = r"\S"
+"""The one ``pattern`` of the subset: a string that is not blank."""
+
+
+def text(max_length: int = TEXT, required: bool = False) -> Schema:
+    """A string of at most `max_length` characters; `required`: not blank."""
+    schema: Schema = {"type": "string", "maxLength": max_length}
+    if required:
+        schema |= {"minLength": 1, "pattern": SOME_TEXT}
+    return schema
 
 
 def obj(**properties: Schema) -> Schema:
@@ -78,7 +88,7 @@ def _thaw(v: Any) -> Any:
 
 def _classify(s: Situation) -> Schema:
     return one_of([obj(query_type=enum([1, 2, 3]), question=const("")),
-                   obj(query_type=const(0), question=text())])
+                   obj(query_type=const(0), question=text(required=True))])
 
 
 def _assign(s: Situation) -> Schema:
@@ -198,17 +208,19 @@ def _suggest(s: Situation) -> Schema:
 
 
 def _step(s: Situation, sid: int, task_type: TaskType, item: str | None,
-          targets: Schema, parents: list[int]) -> Schema:
-    return obj(id=const(sid), name=text(NAME), task_type=const(task_type.value),
+          targets: Schema, parents: list[int], name: str) -> Schema:
+    return obj(id=const(sid), name=const(name), task_type=const(task_type.value),
                item=const(item), targets=targets, parents=const(parents))
 
 
 def _generate(s: Situation) -> Schema:
     """The procedure as a schema: a get and a put per ingredient, cook, dish, plate, serve.
 
-    The model chooses the names and which dispensers each get may use; the ids, parents
-    and pots follow from the recipe (pots are all of them: the soup is cooked where its
-    ingredients went).
+    What is left to the model is where each ingredient and the dish are fetched (which
+    dispensers a get may use); the steps, their names, ids and parents follow from the
+    recipe, and the pots are all of them (a soup is cooked where its ingredients went).
+    A graph the game accepts is then certain, and cheap to write (few choices), at the
+    price of the model's freedom: a model that could plan better is held to this shape.
     """
     ingredients = list(s.order.ingredients) if s.order else []
     pots = [p.id for p in s.layout.pots]
@@ -218,17 +230,20 @@ def _generate(s: Situation) -> Schema:
         get = len(steps)
         where = [p.id for p in s.layout.dispensers(item)] or [p.id for p in s.layout.counters]
         steps.append(_step(s, get, TaskType.GETTING, item, array(enum(where), 1, len(where)),
-                           []))
-        steps.append(_step(s, get + 1, TaskType.PUTTING, item, const(pots), [get]))
+                           [], f"Get {item}"))
+        steps.append(_step(s, get + 1, TaskType.PUTTING, item, const(pots), [get],
+                           f"Put {item} in pot"))
         puts.append(get + 1)
     cook = len(steps)
     dishes = [p.id for p in s.layout.dispensers("dish")] or [p.id for p in s.layout.counters]
-    steps.append(_step(s, cook, TaskType.OPERATING, None, const(pots), puts))
+    steps.append(_step(s, cook, TaskType.OPERATING, None, const(pots), puts, "Start cooking"))
     steps.append(_step(s, cook + 1, TaskType.GETTING, "dish",
-                       array(enum(dishes), 1, len(dishes)), [cook]))
-    steps.append(_step(s, cook + 2, TaskType.GETTING, "soup", const(pots), [cook, cook + 1]))
+                       array(enum(dishes), 1, len(dishes)), [cook], "Get dish"))
+    steps.append(_step(s, cook + 2, TaskType.GETTING, "soup", const(pots), [cook, cook + 1],
+                       "Get soup from pot"))
     serving = [p.id for p in s.layout.serving]
-    steps.append(_step(s, cook + 3, TaskType.PUTTING, "soup", const(serving), [cook + 2]))
+    steps.append(_step(s, cook + 3, TaskType.PUTTING, "soup", const(serving), [cook + 2],
+                       "Serve soup"))
     return obj(subtasks={"type": "array", "prefixItems": steps, "items": False,
                          "minItems": len(steps), "maxItems": len(steps)})
 
@@ -264,7 +279,9 @@ def admits(schema: Schema, value: Any) -> bool:
         return isinstance(value, dict) and set(value) == set(props) and all(
             admits(props[k], value[k]) for k in props)
     if kind == "string":
-        return isinstance(value, str) and len(value) <= schema.get("maxLength", 10**9)
+        return isinstance(value, str) and schema.get("minLength", 0) <= len(value) \
+            <= schema.get("maxLength", 10**9) and (
+                "pattern" not in schema or re.search(schema["pattern"], value) is not None)
     if kind == "array":
         if not isinstance(value, list):
             return False

@@ -51,6 +51,7 @@ class Vocab:
         self.safe = np.array([bool(p) and '"' not in p and "\\" not in p
                               and all(c >= " " and c != "\ufffd" for c in p)
                               for p in self.pieces])
+        self.nonblank = self.safe & np.array([bool(p.strip()) for p in self.pieces])
 
     def starting(self, char: str) -> np.ndarray:
         """Tokens whose text starts with `char` (so ``,`` includes ``", "``-like merges)."""
@@ -136,7 +137,7 @@ class Decoder:
         elif schema.get("type") == "array":
             self.array(schema)
         elif schema.get("type") == "string":
-            self.string(schema.get("maxLength", 200))
+            self.string(schema.get("maxLength", 200), blank_ok="pattern" not in schema)
         else:
             raise DecodeError(f"the decoder cannot follow this schema: {schema!r}")
 
@@ -246,20 +247,29 @@ class Decoder:
             go = self._best(logits, self.vocab.starting(","))
         return self._pick(np.array([stop, go])) == 1
 
-    def string(self, max_length: int) -> None:
+    def string(self, max_length: int, blank_ok: bool = True) -> None:
+        """A string, token by token; not blank unless `blank_ok` (the schema's ``\\S``)."""
         self.force('"')
         written = 0
+        seen = ""
         quote = self._quote[0] if len(self._quote) == 1 else None
         while written < max_length:
             logits = self._flush()
             masked = np.where(self.vocab.safe, logits, -np.inf)
             close = float(logits[quote]) if quote is not None else -np.inf
             best = int(np.argmax(masked)) if self.temperature <= 0 else self._sample(masked)
+            blank = not blank_ok and not seen.strip()
+            if blank:
+                close = -np.inf  # not yet: the text must not be blank
+                if written >= max_length // 2:  # room left for any one piece
+                    masked = np.where(self.vocab.nonblank, masked, -np.inf)
+                    best = int(np.argmax(masked))
             if close >= masked[best] or not np.isfinite(masked[best]):
                 break
             piece = self.vocab.pieces[best]
-            if written + len(piece) > max_length:
+            if written + len(piece) > max_length and not blank:
                 break
+            seen += piece
             self._take(best)
             written += len(piece)
             if self.sentence and written >= 8 and piece.rstrip()[-1:] in ".!?":
