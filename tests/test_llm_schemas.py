@@ -7,9 +7,9 @@ import json
 
 import numpy as np
 import pytest
+from hrtml_plugins.llm_backends.guided import Decoder, Vocab
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from hrtml_plugins.llm_backends.guided import Decoder, Vocab
 
 from hrtml_core.graph.subtask import TaskType
 from hrtml_core.reasoning.checks import check_answer

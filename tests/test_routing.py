@@ -147,9 +147,9 @@ def test_local_with_a_file_that_is_not_a_model_fails_before_anything_runs(comman
     result = CliRunner().invoke(make_app(), [*command, "--llm", "local:README.md", *extra],
                                 catch_exceptions=False)
     assert result.exit_code == 2, result.output
-    assert result.stderr.strip().splitlines() == [
+    assert result.stderr.strip().splitlines() == [(
         "error: README.md: not a GGUF model file (a local model is a .gguf file, e.g. from "
-        "huggingface.co, quantised for llama.cpp)"]
+        "huggingface.co, quantised for llama.cpp)")]
     assert not db.exists()
 
 

@@ -23,7 +23,7 @@ from collections.abc import Callable
 from typing import Any
 
 from hrtml_core.graph.progress import feasible, finishes
-from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask, TaskType
+from hrtml_core.graph.subtask import OPEN_STATUSES, Status, TaskType
 from hrtml_core.graph.validation import allowed_tiles
 from hrtml_core.reasoning.requests import RequestKind, Situation
 

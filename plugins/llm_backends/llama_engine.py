@@ -105,7 +105,7 @@ class LlamaEngine:
         else:
             prompt = "".join(f"{m['role']}: {m['content']}\n" for m in marked) + "assistant: "
         cut = prompt.find(SENTINEL)
-        return prompt.replace(SENTINEL, ""), (cut if cut >= 0 else 0)
+        return prompt.replace(SENTINEL, ""), (max(cut, 0))
 
     def prompt_tokens(self, prompt: str, static_chars: int) -> tuple[list[int], int]:
         """The prompt's tokens, and how many of them are the static part."""
