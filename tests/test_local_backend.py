@@ -107,6 +107,7 @@ def test_the_warm_prefix_reads_less_and_answers_the_same(check, pm):
     for warm in (True, False):
         backend = local.LocalBackend(warm_prefix=warm,
                                      time_limits={k: 300 for k in RequestKind})
+        backend.loaded().engine.forget()  # nothing saved by the tests before
         reasoner = Reasoner(backend, fallback=RulesBackend(),
                             render=make_renderer("small", pm),
                             deadlines={k: 300 for k in RequestKind})
