@@ -53,7 +53,7 @@ def views(stats: dict[str, float], ticks: range) -> list[ModeView]:
 def test_observe_starts_waits_for_evidence_then_switches_once_it_holds():
     mode = AdaptiveMode(start="passive", warmup_seconds=6, settle_seconds=2, dwell_seconds=10)
     weak = {"task": T, "human": 0.2, "llm": 0.9, "interruption": 0.1}
-    switches = [s for v in views(weak, range(0, 60)) if (s := mode.observe(v))]
+    switches = [s for v in views(weak, range(60)) if (s := mode.observe(v))]
     assert [(s.from_mode, s.to_mode) for s in switches] == [("adaptive", "passive"),
                                                             ("passive", "superactive")]
     assert switches[1].reason["tick"] == 24 + 8  # 6 s warm-up, then held for 2 s

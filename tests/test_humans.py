@@ -10,10 +10,10 @@ from statistics import mean
 import pytest
 from helpers import built_in_pm
 from hrtml_plugins.humans import (
+    POPULATION_FILE,
     FollowerHuman,
     GreedyHuman,
     HumanFactory,
-    POPULATION_FILE,
     Participant,
     SimHuman,
     SimParams,

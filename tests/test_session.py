@@ -150,8 +150,9 @@ class _Recording:
     """A backend and a sink that note every call made to them."""
 
     def __init__(self) -> None:
-        from hrtml_core.framework.sink import MemorySink
         from hrtml_plugins.llm_backends.rules.backend import RulesBackend
+
+        from hrtml_core.framework.sink import MemorySink
 
         self.calls: list[str] = []
         self.sink = MemorySink()

@@ -317,7 +317,7 @@ class Session(Dialogue):
                 continue  # still judging an earlier tick: this one goes unjudged
             request = self.reasoner.prepare(RequestKind.JUDGE, self._snapshot(
                 judgement.situation))
-            self.runner.submit("judge", lambda: self.reasoner.run(request),
+            self.runner.submit("judge", lambda request=request: self.reasoner.run(request),
                                lambda result, j=judgement: self.manager.compare(j, result),
                                self.state.timestep)
 

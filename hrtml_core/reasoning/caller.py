@@ -41,6 +41,8 @@ class CallRecord:
 
     kind: str
     backend: str
+    """Who was asked: the backend's name, or the part of a routed backend that answered
+    (``rules``, ``local:...``); with ``fallback`` the one whose answer was replaced."""
     latency_ms: float
     tokens_in: int = 0
     tokens_out: int = 0
@@ -125,6 +127,7 @@ class Reasoner:
         outcome = "ok"
         attempts = 0
         virtual = 0.0
+        asked = self.backend.name
         while attempts < self.max_attempts:
             attempts += 1
             remaining = self.deadlines[kind] - _spent(start, virtual)
@@ -146,6 +149,7 @@ class Reasoner:
             tokens_out += completion.tokens_out
             virtual += completion.virtual_seconds
             self.virtual_seconds += completion.virtual_seconds
+            asked = completion.source or self.backend.name
             if _spent(start, virtual) > self.deadlines[kind]:
                 outcome = "timeout"
                 errors.append(f"no answer within {self.deadlines[kind]:g} s")
@@ -154,12 +158,12 @@ class Reasoner:
             if answer is not None and not problems:
                 return CallResult(answer, self._record(request, _spent(start, virtual),
                                                        tokens_in, tokens_out, "ok", False,
-                                                       attempts, errors, answer))
+                                                       attempts, errors, answer, asked))
             outcome = "invalid"
             errors.extend(problems)
             request.messages = request.messages + _retry_messages(completion, problems)
         return self._fall_back(request, start, virtual, tokens_in, tokens_out, outcome,
-                               attempts, errors)
+                               attempts, errors, asked)
 
     # ---------------------------------------------------------------------
     def _complete(self, request: Request, remaining: float) -> Completion:
@@ -186,7 +190,7 @@ class Reasoner:
         return answer, check_answer(request.kind, answer, request.situation)
 
     def _fall_back(self, request, start, virtual, tokens_in, tokens_out, outcome, attempts,
-                   errors):
+                   errors, asked):
         if self.fallback is None or self.fallback is self.backend:
             raise RuntimeError(f"{request.kind.value}: no valid answer and no fallback: "
                                + "; ".join(errors))
@@ -196,14 +200,14 @@ class Reasoner:
             raise RuntimeError(f"the fallback gave no valid {request.kind.value} answer: "
                                + "; ".join(problems))
         record = self._record(request, _spent(start, virtual), tokens_in, tokens_out, outcome,
-                              True, attempts, errors + problems, answer)
+                              True, attempts, errors + problems, answer, asked)
         return CallResult(answer, record, errors)
 
     def _record(self, request, seconds, tokens_in, tokens_out, outcome, fallback, attempts,
-                errors, answer) -> CallRecord:
+                errors, answer, asked) -> CallRecord:
         return CallRecord(
             kind=request.kind.value,
-            backend=self.backend.name,
+            backend=asked,
             latency_ms=seconds * 1000,
             tokens_in=tokens_in,
             tokens_out=tokens_out,

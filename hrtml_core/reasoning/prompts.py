@@ -31,17 +31,16 @@ used directly as a folder: :func:`resolve_prompt_set` takes either.
 
 from __future__ import annotations
 
-import json
 import re
 import string
 import tomllib
 from dataclasses import dataclass, field
-from functools import cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from hrtml_core.errors import HrtmlError
-from hrtml_core.reasoning.requests import RESPONSE_MODELS, Context, RequestKind
+from hrtml_core.reasoning.prompt_text import compact_line, compact_schema, context_variables
+from hrtml_core.reasoning.requests import Context, RequestKind
 
 if TYPE_CHECKING:
     from hrtml_core.plugins import HrtmlPluginManager
@@ -79,14 +78,43 @@ VARIABLES: dict[str, str] = {
     "human": "the human's state: cell, facing, what they hold, their subtask",
     "free": "the chefs waiting for a subtask (\"robot\", \"human\", \"robot and human\", \"nobody\")",
     "graph": "the current subtask graph, one line per subtask, then the edge costs",
-    "open_subtasks": "the graph's lines for subtasks that may be assigned now "
-                     "(READY_TO_EXECUTE or EMERGENCY)",
+    "open_subtasks": "the subtasks that may be assigned now (READY_TO_EXECUTE or "
+                     "EMERGENCY), one short line each",
     "message": "the human's message",
     "history": "the conversation so far, one line per message",
     "query_type": "the message's query type (1 structure, 2 preference, 3 temporary), or empty",
     "events": "what happened since the last judgement, one line per event",
+    "places": "the kitchen's fixed places by kind, with their position ids (no contents)",
+    "contents": "what lies on counters and in pots now, one line each",
+    "plan": "the subtask graph, one short line per subtask (no priorities or edge costs)",
 }
 """The variables every template may use, from the request's `Context`."""
+
+STATIC_VARIABLES: frozenset[str] = frozenset({"kind", "layout", "schema", "places"})
+"""Variables whose text stays the same for a kind through a trial. A template's *static
+part* is its text before the first other variable (a partial using one counts as one);
+it is rendered byte-identical on every call of that kind in a trial, so a backend can
+keep it evaluated (the local backend's warm prefix). Prompts put it first."""
+
+
+class Messages(list):  # type: ignore[type-arg]
+    """Rendered chat messages, knowing where their static part ends.
+
+    ``static = (i, n)``: messages before ``i`` and the first ``n`` characters of message
+    ``i`` are the static part (``None``: not known). A plain list to everything else.
+    """
+
+    static: tuple[int, int] | None = None
+
+    def static_text(self) -> str:
+        """The static part as one string (roles and contents), for comparing calls."""
+        if self.static is None:
+            return ""
+        i, n = self.static
+        parts = [f"[{m['role']}]\n{m['content']}" for m in self[:i]]
+        if i < len(self):
+            parts.append(f"[{self[i]['role']}]\n{self[i]['content'][:n]}")
+        return "\n".join(parts)
 
 
 class PromptSetError(HrtmlError):
@@ -116,6 +144,15 @@ class Template:
     def identifiers(self) -> set[str]:
         return {i for _, t in self.messages for i in t.get_identifiers()}
 
+    def static_split(self, dynamic: set[str]) -> tuple[int, string.Template]:
+        """Where the static part ends: the message holding the first `dynamic` variable and
+        its text before that variable (the whole template when none is dynamic)."""
+        for index, (_, text) in enumerate(self.messages):
+            for m in string.Template.pattern.finditer(text.template):
+                if (m.group("named") or m.group("braced")) in dynamic:
+                    return index, string.Template(text.template[:m.start()])
+        return len(self.messages), string.Template("")
+
 
 @dataclass
 class PromptSet:
@@ -137,10 +174,24 @@ class PromptSet:
             values[name] = partial.substitute(values).strip()
         return values
 
-    def render(self, kind: RequestKind, context: Context) -> list[dict[str, str]]:
+    def dynamic_names(self) -> set[str]:
+        """Variables and partials whose text may change between calls in a trial."""
+        dynamic = set(VARIABLES) - STATIC_VARIABLES
+        return dynamic | {name for name, partial in self.partials.items()
+                          if set(partial.get_identifiers()) & dynamic}
+
+    def render(self, kind: RequestKind, context: Context) -> Messages:
         values = self.variables(kind, context)
-        return [{"role": role, "content": text.substitute(values).strip()}
-                for role, text in self.template_for(kind, context).messages]
+        template = self.template_for(kind, context)
+        out = Messages({"role": role, "content": text.substitute(values).strip()}
+                       for role, text in template.messages)
+        index, head = template.static_split(self.dynamic_names())
+        if index < len(out):
+            prefix = head.substitute(values).lstrip()
+            out.static = (index, len(prefix) if prefix.strip() else 0)
+        else:
+            out.static = (index, 0)
+        return out
 
     def __call__(self, kind: RequestKind, context: Context) -> list[dict[str, str]]:
         return self.render(kind, context)
@@ -245,76 +296,6 @@ def _check_text(path: Path, text: str, known: set[str], line_offset: int) -> lis
     return problems
 
 
-# ----------------------------------------------------------- variables ----
-
-def compact_schema(model: type) -> str:
-    """A response model's JSON schema as one compact line, for prompts.
-
-    Titles, model docstrings and the discriminator mapping are dropped (the
-    prompts explain the models; the field descriptions stay). Backends that
-    constrain decoding use the full `model_json_schema()`, not this text.
-    """
-    return _compact_schema(model)
-
-
-@cache
-def _compact_schema(model: type) -> str:
-    return json.dumps(_compact(model.model_json_schema()), separators=(",", ":"))
-
-
-def _compact(node: Any) -> Any:
-    if isinstance(node, dict):
-        is_model = "properties" in node or "enum" in node
-        return {k: _compact(v) for k, v in node.items()
-                if not (k == "title" and isinstance(v, str))
-                and not (k == "description" and is_model)
-                and k != "discriminator"}
-    if isinstance(node, list):
-        return [_compact(v) for v in node]
-    return node
-
-
-def _chef_line(chef: Any) -> str:
-    doing = f"working on subtask {chef.subtask}" if chef.subtask is not None else "no subtask"
-    return (f"at {tuple(chef.cell)} facing {chef.facing}, holding {chef.holding}, {doing}")
-
-
-def _lines(items: list[str], empty: str) -> str:
-    return "\n".join(items) if items else empty
-
-
-def context_variables(kind: RequestKind, context: Context) -> dict[str, str]:
-    """The text of every variable in `VARIABLES` for one request."""
-    k = context.kitchen
-    chefs = {c.role: _chef_line(c) for c in k.chefs}
-    graph_lines = context.graph.splitlines()
-    open_lines = [ln.strip() for ln in graph_lines
-                  if ln.strip().startswith("[") and (" READY_TO_EXECUTE" in ln
-                                                     or " EMERGENCY" in ln)]
-    free = " and ".join(context.free) if context.free else "nobody"
-    return {
-        "schema": compact_schema(RESPONSE_MODELS[kind]),
-        "kind": kind.value,
-        "layout": k.layout,
-        "tick": str(k.tick),
-        "ticks_left": str(k.ticks_left),
-        "recipe": k.recipe,
-        "positions": "\n".join(k.positions),
-        "picture": k.picture,
-        "chefs": "\n".join(f"{role}: {line}" for role, line in chefs.items()),
-        "robot": chefs.get("robot", "unknown"),
-        "human": chefs.get("human", "unknown"),
-        "free": free,
-        "graph": context.graph or "(no graph yet)",
-        "open_subtasks": _lines(open_lines, "(none)"),
-        "message": context.message,
-        "history": _lines(list(context.history), "(nothing said yet)"),
-        "query_type": "" if context.query_type is None else str(context.query_type),
-        "events": _lines(list(context.events), "(none)"),
-    }
-
-
-
 # ---------------------------------------------------------- resolving ----
 
 def resolve_prompt_set(spec: str | Path | None, pm: HrtmlPluginManager) -> PromptSet:
@@ -355,11 +336,14 @@ def make_renderer(prompt_set: PromptSet | str | Path | None = None,
 
 __all__ = [
     "DEFAULT_SET",
+    "STATIC_VARIABLES",
     "TEMPLATE_NAMES",
     "VARIABLES",
+    "Messages",
     "PromptSet",
     "PromptSetError",
     "Template",
+    "compact_line",
     "compact_schema",
     "context_variables",
     "load_prompt_set",

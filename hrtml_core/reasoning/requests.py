@@ -113,6 +113,10 @@ class KitchenView(BaseModel):
     """One line per position: "7: counter at (3, 0), holding an onion"."""
     chefs: list[ChefView]
     picture: str
+    places: list[str] = Field(default_factory=list)
+    """The fixed places by kind, "pots: 3, 24" (the same all trial: a static prompt part)."""
+    contents: list[str] = Field(default_factory=list)
+    """What lies on counters and in pots now: "counter 7: an onion"."""
 
 
 class Context(BaseModel):
@@ -189,3 +193,9 @@ class Completion:
     virtual_seconds: float = 0.0
     """Time the answer stands for without having taken it (a simulated backend's latency):
     charged to the call's latency, its deadline and, on the virtual clock, the game."""
+    source: str = ""
+    """Which part answered, for a backend made of several (``local+rules``: ``rules`` or
+    the model's name); empty: the backend itself."""
+    confidence: float | None = None
+    """How sure the backend was of its first choice (a label's share of the probability
+    of all labels), when it can tell; a router may ignore an unsure answer."""

@@ -11,7 +11,6 @@ from __future__ import annotations
 from hrtml_core.kitchen.actions import ACTION_OF, DIRECTIONS
 from hrtml_core.planning import CostTable
 
-
 BFS_CACHE = 256
 """Cell searches kept (oldest dropped): bounded memory on any kitchen size."""
 
