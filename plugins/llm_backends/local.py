@@ -16,6 +16,7 @@ when the model is first needed.
 
 from __future__ import annotations
 
+import atexit
 import importlib.util
 import threading
 import time
@@ -143,6 +144,10 @@ def get_loaded(path: Path, n_ctx: int = DEFAULT_N_CTX, threads: int = DEFAULT_TH
 
             engine = LlamaEngine(model)
             loaded = Loaded(model, threading.Lock(), engine, Vocab(engine.pieces()))
+            if not _models:
+                # Free models before the interpreter tears llama.cpp's bindings down (else
+                # its finalizer runs against them at exit and prints a TypeError).
+                atexit.register(_close_all)
             _models[key] = loaded
             _loads += 1
         return loaded
@@ -158,6 +163,15 @@ def get_model(path: Path, n_ctx: int = DEFAULT_N_CTX, threads: int = DEFAULT_THR
 def unload_all() -> None:
     """Drop every loaded model (tests)."""
     with _load_lock:
+        _models.clear()
+
+
+def _close_all() -> None:
+    with _load_lock:
+        for loaded in _models.values():
+            close = getattr(loaded.model, "close", None)  # llama-cpp-python >= 0.2.x
+            if callable(close):
+                close()
         _models.clear()
 
 
