@@ -8,6 +8,7 @@ line on stderr and exit 2, whether run through `main()` or a test runner.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Annotated, Any
@@ -15,6 +16,43 @@ from typing import Annotated, Any
 import typer
 
 from hrtml_core.cli.common import fail, plugin_manager
+
+
+MAX_PARTICIPANTS = 10_000
+MAX_WORKERS = 64
+
+
+def _bad_option(participants: int, seconds: float | None, workers: int | None, llm: str,
+                layouts: str | None) -> str | None:
+    """What is wrong with the options, in one line (None: nothing), before any work starts."""
+    from hrtml_core.kitchen.layout import MAX_TRIAL_SECONDS
+
+    if not 1 <= participants <= MAX_PARTICIPANTS:
+        return f"--participants must be 1 to {MAX_PARTICIPANTS}, not {participants}"
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        return f"--workers must be 1 to {MAX_WORKERS}, not {workers}"
+    if not llm.strip():
+        return "--llm is empty: give a backend (rules, local, auto, PROVIDER/MODEL, ...)"
+    if layouts is not None and not _names(layouts, ()):
+        return "--layouts is empty: give at least one layout"
+    if seconds is not None:
+        if not math.isfinite(seconds) or not 0 < seconds <= MAX_TRIAL_SECONDS:
+            return f"--seconds must be a number above 0 and at most {MAX_TRIAL_SECONDS:g}, " \
+                   f"not {seconds:g}"
+    return None
+
+
+def _too_short(seconds: float | None, layout_names: list[str]) -> str | None:
+    """A trial length shorter than one tick of a layout plays nothing: say so."""
+    if seconds is None:
+        return None
+    from hrtml_core.kitchen.layout_files import load_layout
+
+    for name in layout_names:
+        tick = load_layout(name).trial.tick_seconds
+        if round(seconds / tick) < 1:
+            return f"--seconds {seconds:g} is shorter than one tick of {name!r} ({tick:g} s)"
+    return None
 
 
 def _names(text: str | None, default: tuple[str, ...]) -> list[str]:
@@ -35,7 +73,7 @@ def eval_command(
         "--humans", help="sim: a sampled population; or one human model for everyone "
         "(greedy, follower) with per-participant seeds.")] = "sim",
     participants: Annotated[int, typer.Option(
-        "--participants", help="Simulated participants.", min=1)] = 16,
+        "--participants", help=f"Simulated participants (1 to {MAX_PARTICIPANTS}).")] = 16,
     population: Annotated[Path | None, typer.Option(
         "--population", help="A population file (JSON, e.g. from hrtml calibrate): its "
         "model plays every participant. (default: the model's fitted population)")] = None,
@@ -47,7 +85,7 @@ def eval_command(
         "--seed", help="Seeds the population, the trial orders and the trials.")] = 0,
     workers: Annotated[int | None, typer.Option(
         "--workers", help="Worker processes; 1 runs in this process. "
-        "(default: the number of CPUs)", min=1)] = None,
+        f"(default: the number of CPUs; at most {MAX_WORKERS})")] = None,
     db: Annotated[Path, typer.Option(
         "--db", help="The SQLite store; rerun with the same one to resume.")]
     = Path("hrtml-eval.db"),
@@ -67,14 +105,18 @@ def eval_command(
     from hrtml_core.errors import HrtmlError
     from hrtml_core.store.queries import simulated_names
 
-    if seconds is not None and seconds <= 0:
-        raise fail(ev.EvalError(f"--seconds must be positive, not {seconds:g}"))
+    problem = _bad_option(participants, seconds, workers, llm, layouts)
+    if problem:
+        raise fail(problem)
     try:
         pm = plugin_manager(ctx)
         layout_names = _names(layouts, ev.DEFAULT_LAYOUTS)
         mode_names, skipped = ev.check_names(layout_names, _names(modes, ev.DEFAULT_MODES),
                                              humans, llm, planner, pm=pm,
                                              skip_missing_modes=modes is None)
+        short = _too_short(seconds, layout_names)
+        if short:
+            raise fail(short)
         for mode in skipped:
             typer.echo(f"warning: feedback mode {mode!r} is not registered: skipped", err=True)
         if llm == "auto":  # resolved once, so the stored settings name the real backend
@@ -231,7 +273,7 @@ def _print_paired(rows: list[dict[str, Any]], llm: str) -> None:
 def report_command(
     ctx: typer.Context,
     db: Annotated[Path, typer.Argument(help="An hrtml store (from eval, play or a study).")],
-    out: Annotated[Path | None, typer.Option(
+    out: Annotated[str | None, typer.Option(
         "--out", "-o", help="Output folder. (default: <db name>-report next to the db)")]
     = None,
 ) -> None:
@@ -245,6 +287,8 @@ def report_command(
     from hrtml_core.report import write_report
     from hrtml_core.store.queries import simulated_names
 
+    if out is not None and not out.strip():
+        raise fail("--out is empty: give a folder for the report")
     try:
         report = write_report(db, out, simulated=simulated_names(plugin_manager(ctx)))
     except HrtmlError as error:
