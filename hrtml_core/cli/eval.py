@@ -17,7 +17,6 @@ import typer
 
 from hrtml_core.cli.common import fail, plugin_manager
 
-
 MAX_PARTICIPANTS = 10_000
 MAX_WORKERS = 64
 
