@@ -34,10 +34,10 @@ def _bad_option(participants: int, seconds: float | None, workers: int | None, l
         return "--llm is empty: give a backend (rules, local, auto, PROVIDER/MODEL, ...)"
     if layouts is not None and not _names(layouts, ()):
         return "--layouts is empty: give at least one layout"
-    if seconds is not None:
-        if not math.isfinite(seconds) or not 0 < seconds <= MAX_TRIAL_SECONDS:
-            return f"--seconds must be a number above 0 and at most {MAX_TRIAL_SECONDS:g}, " \
-                   f"not {seconds:g}"
+    if seconds is not None and not (math.isfinite(seconds)
+                                    and 0 < seconds <= MAX_TRIAL_SECONDS):
+        return f"--seconds must be a number above 0 and at most {MAX_TRIAL_SECONDS:g}, " \
+               f"not {seconds:g}"
     return None
 
 
