@@ -78,11 +78,14 @@ class Manager:
     _best_cost: dict[str, int] = field(default_factory=dict)
     _progress_tick: dict[str, int] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        self._seats = Seats(self.robot)  # asked per event every tick: built once
+
     def role(self, chef: int) -> Role:
-        return Seats(self.robot).role(chef)
+        return self._seats.role(chef)
 
     def index(self, role: str) -> int:
-        return Seats(self.robot).index(role)
+        return self._seats.index(role)
 
     # ------------------------------------------------------------- reading --
     def assigned_to(self, role: str) -> int | None:

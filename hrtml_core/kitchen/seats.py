@@ -46,7 +46,5 @@ class Seats:
 
     def joint(self, actions: Mapping[str, str]) -> tuple[str, str]:
         """The kitchen's joint action (by chef index) from actions keyed by role."""
-        pair = [actions["robot"], actions["robot"]]
-        pair[self.robot] = actions["robot"]
-        pair[self.human] = actions["human"]
-        return pair[0], pair[1]
+        robot, human = actions["robot"], actions["human"]
+        return (robot, human) if self.robot == 0 else (human, robot)
