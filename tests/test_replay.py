@@ -121,14 +121,14 @@ def test_the_replayed_answers_are_the_stored_ones_not_the_rules(recorded, tmp_pa
     source, conn = sqlite3.connect(db), sqlite3.connect(copy)
     source.backup(conn)  # WAL-safe copy
     source.close()
-    row_id, response = conn.execute(
-        "SELECT id, response_json FROM backend_calls WHERE trial_id = ? AND kind = ? "
-        "ORDER BY tick, id LIMIT 1", (original.trial_id, "revise_graph")).fetchone()
-    answer = json.loads(response)
+    with Store(copy) as store:  # the answer as stored (compact stores keep it by reference)
+        call = next(c for c in store.backend_calls(original.trial_id)
+                    if c.kind == "revise_graph")
+    answer = call.response
     answer = json.loads(answer) if isinstance(answer, str) else answer
     answer["reply"] = "Replayed from the store."
-    conn.execute("UPDATE backend_calls SET response_json = ? WHERE id = ?",
-                 (json.dumps(answer), row_id))  # stored as a plain JSON object this time
+    conn.execute("UPDATE backend_calls SET response_json = ?, response_ref = NULL WHERE id = ?",
+                 (json.dumps(answer), call.id))  # inline, as a plain JSON object this time
     conn.commit()
     conn.close()
     _, summary, store = play(copy, backend=ReplayBackend(copy, original.trial_id))

@@ -231,7 +231,7 @@ def test_wal_and_pragmas(tmp_path: Path) -> None:
         assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
         assert conn.execute("PRAGMA synchronous").fetchone()[0] == 1  # NORMAL
         assert conn.execute("PRAGMA foreign_keys").fetchone()[0] == 1
-        assert store.schema_version == SCHEMA_VERSION == 5
+        assert store.schema_version == SCHEMA_VERSION == 6
     conn = sqlite3.connect(tmp_path / "deep" / "er" / "s.db")
     assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"  # WAL sticks to the file
     assert conn.execute("PRAGMA application_id").fetchone()[0] == APPLICATION_ID
@@ -299,11 +299,11 @@ def test_v2_database_is_upgraded_and_its_metric_answers_move(tmp_path: Path) -> 
     conn.close()
 
     with Store(path) as store:
-        assert store.schema_version == SCHEMA_VERSION == 5
+        assert store.schema_version == SCHEMA_VERSION == 6
         assert store.metrics(1) == {"initial_mode": "passive", "reading_ticks": 9}
         assert [(a.trial_id, a.question_id, a.answer) for a in store.survey_answers()] == \
             [(1, "fluency", 4), (None, "metric:overall", 1)]
-    assert sqlite3.connect(path).execute("PRAGMA user_version").fetchone()[0] == 5
+    assert sqlite3.connect(path).execute("PRAGMA user_version").fetchone()[0] == 6
 
 
 def test_reading_figures_of_a_v2_file_names_the_upgrade_and_changes_nothing(

@@ -22,6 +22,7 @@ from hrtml_core.store.rows import (
     TrialRow,
 )
 from hrtml_core.store.schema import StoreError
+from hrtml_core.store.texts import resolve
 
 _TRIAL_FILTERS = frozenset({"layout", "mode", "backend", "planner", "human", "seed",
                             "participant", "status", "settings_key"})
@@ -71,13 +72,14 @@ class StoreReads:
         return [TickRow.model_validate(row) for row in self._rows(
             "SELECT * FROM ticks WHERE trial_id = ? ORDER BY tick", (trial_id,))]
 
-    def _records(self, model: type[At], table: str, trial_id: int | None) -> list[Any]:
+    def _table_rows(self, table: str, trial_id: int | None) -> list[dict[str, Any]]:
         if trial_id is None:
-            rows = self._rows(f"SELECT * FROM {table} ORDER BY trial_id, tick, id")
-        else:
-            rows = self._rows(f"SELECT * FROM {table} WHERE trial_id = ? ORDER BY tick, id",
-                              (trial_id,))
-        return [model.model_validate(row) for row in rows]
+            return self._rows(f"SELECT * FROM {table} ORDER BY trial_id, tick, id")
+        return self._rows(f"SELECT * FROM {table} WHERE trial_id = ? ORDER BY tick, id",
+                          (trial_id,))
+
+    def _records(self, model: type[At], table: str, trial_id: int | None) -> list[Any]:
+        return [model.model_validate(row) for row in self._table_rows(table, trial_id)]
 
     def events(self, trial_id: int) -> list[StoredEvent]:
         return self._records(StoredEvent, "events", trial_id)
@@ -92,8 +94,11 @@ class StoreReads:
         return self._records(StoredRevision, "graph_revisions", trial_id)
 
     def backend_calls(self, trial_id: int | None = None) -> list[StoredCall]:
-        """Calls of one trial, or of every trial (for latency and fallback reports)."""
-        return self._records(StoredCall, "backend_calls", trial_id)
+        """Calls of one trial, or of every trial (for latency and fallback reports).
+
+        Texts kept by reference (schema 6, store/texts.py) are read back in place."""
+        rows = resolve(self._conn, self._table_rows("backend_calls", trial_id))
+        return [StoredCall.model_validate(row) for row in rows]
 
     def mode_switches(self, trial_id: int) -> list[StoredModeSwitch]:
         return self._records(StoredModeSwitch, "mode_switches", trial_id)

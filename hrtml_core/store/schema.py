@@ -202,13 +202,27 @@ MIGRATIONS: tuple[str, ...] = (
         claimed_at   TEXT    NOT NULL
     ) WITHOUT ROWID;
     """,
+    # -- version 6: backend calls' texts deduplicated and compressed (store/texts.py) ------
+    # Rows written before keep their text inline in request_json/response_json; new rows
+    # point at call_texts (NULL: the text is inline, or was not kept).
+    """
+    CREATE TABLE call_texts (
+        id     INTEGER PRIMARY KEY,
+        digest BLOB    NOT NULL UNIQUE,
+        size   INTEGER NOT NULL,
+        body   BLOB    NOT NULL
+    );
+    ALTER TABLE backend_calls ADD COLUMN request_ref INTEGER REFERENCES call_texts (id);
+    ALTER TABLE backend_calls ADD COLUMN response_ref INTEGER REFERENCES call_texts (id);
+    """,
 )
 """Schema scripts; the database's `user_version` is how many of them it has had."""
 
 SCHEMA_VERSION = len(MIGRATIONS)
 READABLE_FROM = 4
 """The oldest schema reading commands read as it is (versions 4 and 5 differ only in a
-table readers do not use); an older file must be upgraded (`hrtml store upgrade`) first."""
+table readers do not use; version 6's call references are resolved when present); an older
+file must be upgraded (`hrtml store upgrade`) first."""
 
 
 def statements(script: str) -> Iterator[str]:

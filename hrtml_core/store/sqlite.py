@@ -32,6 +32,7 @@ from hrtml_core.store.rows import (
     TrialRow,
 )
 from hrtml_core.store.schema import StoreError, check_readable, identify, migrate
+from hrtml_core.store.texts import CallStorage, TextWriter, call_columns, check_storage
 from hrtml_core.store.writers import writer_alive, writer_id
 
 
@@ -54,8 +55,9 @@ _INSERT_ASSIGNMENTS = ("INSERT INTO assignments (trial_id, tick, chef, subtask_i
 _INSERT_REVISIONS = ("INSERT INTO graph_revisions (trial_id, tick, reason, query_type, graph_json, "
                      "changes_json) VALUES (?, ?, ?, ?, ?, ?)")
 _INSERT_CALLS = ("INSERT INTO backend_calls (trial_id, tick, kind, backend, latency_ms, tokens_in, "
-                 "tokens_out, outcome, fallback, attempts, error, request_json, response_json) "
-                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+                 "tokens_out, outcome, fallback, attempts, error, request_json, response_json, "
+                 "request_ref, response_ref) "
+                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
 _INSERT_SWITCHES = ("INSERT INTO mode_switches (trial_id, tick, from_mode, to_mode, reason_json) "
                     "VALUES (?, ?, ?, ?, ?)")
 
@@ -80,6 +82,10 @@ class Store(StoreReads):
     up to that many ticks on a crash; every other write, `flush()` and
     `close()` commit what is pending.
 
+    `calls` is how backend calls' texts are kept (store/texts.py): ``compact`` (rules
+    answers by reference, model calls' texts deduplicated and compressed) or ``full``
+    (everything inline, for debugging).
+
     Use a Store from the thread that opened it (one connection, checked by
     sqlite3): the game loop owns it, and code running beside the loop hands
     its records to the loop for the next `TickRecord`. Missing parent
@@ -87,9 +93,12 @@ class Store(StoreReads):
     """
 
     def __init__(self, path: str | Path, *, commit_every: int = 1,
-                 timeout: float = 10.0, readonly: bool = False) -> None:
+                 timeout: float = 10.0, readonly: bool = False,
+                 calls: CallStorage = "compact") -> None:
         if commit_every < 1:
             raise StoreError(f"commit_every must be at least 1, not {commit_every}")
+        self.calls = check_storage(calls)
+        self._texts = TextWriter()
         self.path = str(path)
         self.commit_every = commit_every
         self.readonly = readonly
@@ -231,6 +240,22 @@ class Store(StoreReads):
                          "VALUES (?, ?, ?, ?)", (key, trial_id, self._writer, _now()))
         return trial_id, None
 
+    def set_trial_info(self, trial_id: int, info: TrialInfo) -> None:
+        """Replace a running trial's settings (a trial claimed before it was played
+        elsewhere gets the info its Session started with); its claim follows the key."""
+        with self._transaction() as conn:
+            cursor = conn.execute(
+                "UPDATE trials SET layout = ?, mode = ?, backend = ?, planner = ?, human = ?, "
+                "seed = ?, participant = ?, settings_json = ?, settings_key = ?, "
+                "ticks_planned = ? WHERE id = ? AND status = 'running'",
+                (info.layout, info.mode, info.backend, info.planner, info.human, info.seed,
+                 info.participant, dumps(info.model_dump(mode="json")), info.settings_key,
+                 info.ticks_planned, trial_id))
+            if cursor.rowcount != 1:
+                raise StoreError(self._not_running(trial_id, "cannot set its settings"))
+            conn.execute("UPDATE OR REPLACE trial_claims SET settings_key = ? "
+                         "WHERE trial_id = ?", (info.settings_key, trial_id))
+
     def mark_abandoned(self, settings_keys: Iterable[str]) -> list[int]:
         """Mark 'abandoned' the running trials of these settings whose writer is gone."""
         keys = list(settings_keys)
@@ -266,7 +291,8 @@ class Store(StoreReads):
                                       dumps(r.changes)) for r in record.revisions]),
                 (_INSERT_CALLS, [(trial_id, t, c.kind, c.backend, c.latency_ms, c.tokens_in,
                                   c.tokens_out, c.outcome, int(c.fallback), c.attempts, c.error,
-                                  dumps(c.request), dumps(c.response))
+                                  *call_columns(c.backend, dumps(c.request), dumps(c.response),
+                                                self.calls))
                                  for c in record.calls]),
                 (_INSERT_SWITCHES, [(trial_id, t, s.from_mode, s.to_mode, dumps(s.reason))
                                     for s in record.mode_switches]),
@@ -283,8 +309,11 @@ class Store(StoreReads):
                                         record.reward, record.score))
             for sql, params in rows:
                 if params:
+                    if sql is _INSERT_CALLS:
+                        params = [self._with_refs(conn, p) for p in params]
                     conn.executemany(sql, params)
         except BaseException as error:
+            self._texts.forget()  # texts inserted in the undone tick are gone
             if alone:
                 conn.execute("ROLLBACK")
             else:
@@ -300,6 +329,12 @@ class Store(StoreReads):
         if self._pending >= self.commit_every:
             conn.execute("COMMIT")
             self._pending = 0
+
+    def _with_refs(self, conn: sqlite3.Connection, params: tuple) -> tuple:
+        """A call row's parameters with its texts to reference replaced by their ids."""
+        *head, request, response = params
+        return (*head, None if request is None else self._texts.ref(conn, request),
+                None if response is None else self._texts.ref(conn, response))
 
     def finish_trial(self, trial_id: int, score: int, soups: int,
                      status: str = "finished") -> None:
