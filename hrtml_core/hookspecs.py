@@ -80,6 +80,17 @@ def register_envs(register: Register) -> None:
 
 
 @hookspec
+def register_executors(register: Register) -> None:
+    """Register trial executors: what plays an evaluation's trials (``hrtml eval --executor``).
+
+    The factory takes an ``hrtml_core.evaluation.executor.ExecutorOptions`` and builds an
+    object following ``TrialExecutor`` (``run(pending, job)`` yields a ``TrialResult`` per
+    trial as each finishes; ``close()``). It imports its engine when called, so registering
+    costs nothing and a missing extra is one error.
+    """
+
+
+@hookspec
 def register_commands(app: typer.Typer) -> None:
     """Add commands to the ``hrtml`` Typer app.
 

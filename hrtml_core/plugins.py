@@ -32,6 +32,7 @@ DEFAULT_PLUGINS: tuple[str, ...] = (
     "hrtml_plugins.feedback_modes",
     "hrtml_plugins.humans",
     "hrtml_plugins.envs",
+    "hrtml_plugins.executors",
     "hrtml_prompts",
 )
 
@@ -42,6 +43,7 @@ KINDS: dict[str, str] = {
     "prompt_set": "register_prompt_sets",
     "human_model": "register_human_models",
     "env": "register_envs",
+    "executor": "register_executors",
 }
 """Registry kind -> the hook that fills it."""
 

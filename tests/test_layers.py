@@ -44,7 +44,7 @@ OPTIONAL: dict[str, tuple[str, ...]] = {
     "uvicorn": ("hrtml_core/web/server.py",),
     "websockets": (),
     "playwright": (),
-    "ray": (),
+    "ray": ("plugins/executors/ray_executor.py",),
     "pettingzoo": ("plugins/envs/parallel.py",),
     "gymnasium": ("plugins/envs/parallel.py", "plugins/envs/single.py"),
 }

@@ -234,6 +234,10 @@ class EveryKind:
     def register_envs(self, register: plugins.hookspecs.Register) -> None:
         register("test-env", object)
 
+    @hookimpl
+    def register_executors(self, register: plugins.hookspecs.Register) -> None:
+        register("test-executor", object)
+
 
 @pytest.mark.parametrize("kind", list(plugins.KINDS))
 def test_every_kind_hook_fills_its_registry(kind: str) -> None:

@@ -41,6 +41,22 @@ def _bad_option(participants: int, seconds: float | None, workers: int | None, l
     return None
 
 
+def _bad_executor(executor: str, address: str | None, max_llm: int | None,
+                  store_calls: str) -> str | None:
+    """What is wrong with the executor and storage options, in one line (None: nothing)."""
+    from hrtml_core.store.texts import CALL_STORAGE
+
+    if not executor.strip():
+        return "--executor is empty: give one (local, ray)"
+    if address is not None and not address.strip():
+        return "--address is empty: give the Ray cluster's address (or leave it out)"
+    if max_llm is not None and max_llm < 1:
+        return f"--max-concurrent-llm must be at least 1, not {max_llm}"
+    if store_calls not in CALL_STORAGE:
+        return f"--store-calls is {' or '.join(CALL_STORAGE)}, not {store_calls!r}"
+    return None
+
+
 def _too_short(seconds: float | None, layout_names: list[str]) -> str | None:
     """A trial length shorter than one tick of a layout plays nothing: say so."""
     if seconds is None:
@@ -88,6 +104,19 @@ def eval_command(
     db: Annotated[Path, typer.Option(
         "--db", help="The SQLite store; rerun with the same one to resume.")]
     = Path("hrtml-eval.db"),
+    executor: Annotated[str, typer.Option(
+        "--executor", help="What plays the trials: local (worker processes here) or ray "
+        "(a Ray cluster; pip install 'hrtml[ray]').")] = "local",
+    address: Annotated[str | None, typer.Option(
+        "--address", help="The Ray cluster to join (auto, HOST:PORT, ray://HOST:10001). "
+        "(default: start one on this machine)")] = None,
+    max_concurrent_llm: Annotated[int | None, typer.Option(
+        "--max-concurrent-llm", help="Hosted-model calls in flight at once across the "
+        "whole cluster (ray).")] = None,
+    store_calls: Annotated[str, typer.Option(
+        "--store-calls", help="How backend calls are stored: compact (rules answers by "
+        "reference, model texts compressed) or full (every request and response inline, "
+        "for debugging).")] = "compact",
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print the summary as a JSON list of rows instead of tables.")] = False,
     quiet: Annotated[bool, typer.Option(
@@ -104,11 +133,14 @@ def eval_command(
     from hrtml_core.errors import HrtmlError
     from hrtml_core.store.queries import simulated_names
 
-    problem = _bad_option(participants, seconds, workers, llm, layouts)
+    problem = _bad_option(participants, seconds, workers, llm, layouts) or _bad_executor(
+        executor, address, max_concurrent_llm, store_calls)
     if problem:
         raise fail(problem)
     try:
         pm = plugin_manager(ctx)
+        runner = ev.build_executor(executor.strip(), ev.ExecutorOptions(
+            workers=workers, address=address, max_concurrent_llm=max_concurrent_llm), pm)
         layout_names = _names(layouts, ev.DEFAULT_LAYOUTS)
         mode_names, skipped = ev.check_names(layout_names, _names(modes, ev.DEFAULT_MODES),
                                              humans, llm, planner, pm=pm,
@@ -129,7 +161,8 @@ def eval_command(
         plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
                               backend=llm, planner=planner)
         with _progress(quiet) as progress:
-            run = ev.run_eval(plan, db, pm=pm, workers=workers, progress=progress)
+            run = ev.run_eval(plan, db, pm=pm, progress=progress, executor=runner,
+                              store_calls=store_calls)  # type: ignore[arg-type]
         metrics = ev.trial_metrics(db, run.trial_ids, simulated=simulated_names(pm))
     except HrtmlError as error:
         raise fail(error) from None
@@ -144,7 +177,7 @@ def eval_command(
         rate = run.ran / run.seconds if run.seconds > 0 else 0.0
         typer.echo(f"{len(plan)} trials: {run.ran} run, {run.skipped} already in the store, "
                    f"{len(run.failed)} failed; {run.seconds:.1f} s ({rate:.1f} trials/s, "
-                   f"{run.workers} workers) -> {db}", err=True)
+                   f"{run.workers} workers, {run.executor}) -> {db}", err=True)
     for spec, error in run.failed[:5]:
         typer.echo(f"error: trial {spec.layout}/{spec.mode}/{spec.participant} failed: {error}",
                    err=True)

@@ -19,12 +19,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from hrtml_core.evaluation.executor import (
+    DEFAULT_EXECUTOR,
+    EvalJob,
+    ExecutorOptions,
+    TrialExecutor,
+    build_executor,
+)
 from hrtml_core.evaluation.metrics import INITIAL_MODE, READING_TICKS
 from hrtml_core.evaluation.plan import EvalError, TrialSpec
+from hrtml_core.evaluation.results import TrialClaimed, TrialResult
 from hrtml_core.framework.records import TickRecord, TrialInfo
 from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.store.rows import MetricValue
 from hrtml_core.store.sqlite import Store
+from hrtml_core.store.texts import CallStorage, check_storage
 
 STORE_COMMIT_EVERY = 50
 STORE_TIMEOUT = 120.0
@@ -35,31 +44,6 @@ MP_CONTEXT = "fork" if "fork" in multiprocessing.get_all_start_methods() else "s
 
 
 # -- running one trial (in a worker) -----------------------------------------------
-
-
-@dataclass
-class TrialResult:
-    """What a worker hands back: the trial's id and figures, or the error that stopped it.
-
-    `claimed`: another run had finished or was running these settings (its trial id, if
-    finished, is `trial_id`); this run did not play them.
-    """
-
-    key: str
-    trial_id: int | None
-    score: int = 0
-    soups: int = 0
-    wall_seconds: float = 0.0
-    error: str | None = None
-    claimed: bool = False
-
-
-class TrialClaimed(Exception):
-    """Another run holds the trial's settings (finished them, or is running them)."""
-
-    def __init__(self, trial_id: int) -> None:
-        super().__init__(f"trial {trial_id} holds these settings")
-        self.trial_id = trial_id
 
 
 class EvalSink:
@@ -84,15 +68,7 @@ class EvalSink:
 
     def start_trial(self, info: TrialInfo) -> int:
         """Claim the settings and start the trial (TrialClaimed if another run holds them)."""
-        info = info.model_copy(update={"extra": {**info.extra, "eval": self.spec.extra()}})
-        params = _jsonable(self.spec.params)
-        trial_id, holder = self.store.claim_trial(
-            info, done=lambda row: row.settings.get("extra", {}).get("eval", {}).get(
-                "params", params) == params)
-        if trial_id is None:
-            assert holder is not None
-            raise TrialClaimed(holder)
-        return trial_id
+        return claim(self.store, self.spec, info)
 
     def record_tick(self, trial_id: int, record: TickRecord) -> None:
         self.buffer.append((trial_id, record))
@@ -111,6 +87,24 @@ class EvalSink:
         self.metrics[READING_TICKS] = reading_ticks_of(self.human)
         self.store.record_metrics(trial_id, self.metrics)
         self.store.finish_trial(trial_id, score, soups, status=status)  # type: ignore[arg-type]
+
+
+def with_eval(spec: TrialSpec, info: TrialInfo) -> TrialInfo:
+    """The trial's info with the plan's extras (`extra["eval"]`: order, parameters)."""
+    return info.model_copy(update={"extra": {**info.extra, "eval": spec.extra()}})
+
+
+def claim(store: Store, spec: TrialSpec, info: TrialInfo) -> int:
+    """Claim the spec's settings and start its trial: its id, or TrialClaimed when another
+    run finished them (with the same participant parameters) or is running them."""
+    params = _jsonable(spec.params)
+    trial_id, holder = store.claim_trial(
+        with_eval(spec, info), done=lambda row: row.settings.get("extra", {}).get(
+            "eval", {}).get("params", params) == params)
+    if trial_id is None:
+        assert holder is not None
+        raise TrialClaimed(holder)
+    return trial_id
 
 
 READING_ATTRIBUTES = ("reading_ticks_spent", "lost_ticks")
@@ -155,7 +149,8 @@ def _die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def _init_worker(db: str, load_entry_points: bool, parent: int | None = None) -> None:
+def _init_worker(db: str, load_entry_points: bool, parent: int | None = None,
+                 store_calls: CallStorage = "compact") -> None:
     """Each worker opens its own connection to the store (WAL; waits for the write lock)
     and builds its own plugin manager, as the CLI does in the parent."""
     global _worker, _parent
@@ -165,7 +160,8 @@ def _init_worker(db: str, load_entry_points: bool, parent: int | None = None) ->
         _parent = parent
         _die_with_parent(parent)
 
-    _worker = Worker(Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT),
+    _worker = Worker(Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT,
+                           calls=store_calls),
                      get_plugin_manager(load_entry_points=load_entry_points))
 
 
@@ -186,24 +182,37 @@ def build_human(spec: TrialSpec, layout: Any, pm: HrtmlPluginManager) -> Any:
     return factory(layout, layout.seats.human, spec.seed, params)
 
 
-def run_trial(spec: TrialSpec, store: Store | None, pm: HrtmlPluginManager) -> TrialResult:
-    """Play one trial into the store; an error is returned, not raised (the run goes on)."""
+def open_session(spec: TrialSpec, pm: HrtmlPluginManager,
+                 make_sink: Callable[[Any], Any] | None, backend: Any = None
+                 ) -> tuple[Any, Any]:
+    """The Session that plays `spec` and its sink, `make_sink(human)` (None: no sink).
+
+    `backend`: a backend already built (an executor that wraps it); None resolves
+    `spec.backend` as the Session does. The sink's `metrics` get an adaptive mode's first
+    sub-mode."""
     from hrtml_core.framework.session import Session, SessionConfig
     from hrtml_core.kitchen.layout_files import load_layout
 
+    layout = load_layout(spec.source or spec.layout)
+    human = build_human(spec, layout, pm)
+    config = SessionConfig(layout=spec.source or spec.layout, mode=spec.mode,
+                           backend=spec.backend, planner=spec.planner, human=spec.human,
+                           participant=spec.participant, seed=spec.seed,
+                           seconds=spec.seconds)
+    target = make_sink(human) if make_sink is not None else None
+    session = Session(config, human, pm=pm, sink=target, layout=layout, backend=backend)
+    initial = session.mode.current()
+    if target is not None and initial != spec.mode:
+        target.metrics[INITIAL_MODE] = initial  # an adaptive mode's first sub-mode
+    return session, target
+
+
+def run_trial(spec: TrialSpec, store: Store | None, pm: HrtmlPluginManager) -> TrialResult:
+    """Play one trial into the store; an error is returned, not raised (the run goes on)."""
     started = time.perf_counter()
     try:
-        layout = load_layout(spec.source or spec.layout)
-        human = build_human(spec, layout, pm)
-        config = SessionConfig(layout=spec.source or spec.layout, mode=spec.mode,
-                               backend=spec.backend, planner=spec.planner, human=spec.human,
-                               participant=spec.participant, seed=spec.seed,
-                               seconds=spec.seconds)
-        target = EvalSink(store, spec, human) if store is not None else None
-        session = Session(config, human, pm=pm, sink=target, layout=layout)
-        initial = session.mode.current()
-        if target is not None and initial != spec.mode:
-            target.metrics[INITIAL_MODE] = initial  # an adaptive mode's first sub-mode
+        session, _ = open_session(spec, pm, None if store is None else
+                                  (lambda human: EvalSink(store, spec, human)))
         summary = session.run()
     except TrialClaimed as claimed:
         return TrialResult(key=spec.key, trial_id=claimed.trial_id, claimed=True,
@@ -235,6 +244,7 @@ class EvalRun:
     seconds: float = 0.0
     workers: int = 1
     context: str = MP_CONTEXT
+    executor: str = DEFAULT_EXECUTOR
 
 
 def default_workers() -> int:
@@ -263,24 +273,31 @@ def _jsonable(value: Any) -> Any:
 def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, pm: HrtmlPluginManager,
              workers: int | None = None,
              context: str | None = None,
-             progress: Callable[[int, int], None] | None = None) -> EvalRun:
+             progress: Callable[[int, int], None] | None = None,
+             executor: TrialExecutor | None = None,
+             store_calls: CallStorage = "compact") -> EvalRun:
     """Play the trials of `plan` that `db` does not have yet; return what happened.
 
     Trials a dead process left running are marked crashed first and run again. Each
     trial's settings are claimed in the store before it runs (`Store.claim_trial`), so
     two runs of one plan on one store at once play every trial once between them.
     `progress(done, total)` is called as trials finish (skipped ones count as done).
-    `workers=1` runs in this process (no pool), which is also what tests use
-    to debug a trial.
+    `executor` plays the missing trials (default: the ``local`` executor with `workers`
+    and `context`; `workers=1` runs in this process, which is also what tests use to
+    debug a trial). `store_calls`: how backend calls are kept (store/texts.py).
     """
     db = str(db)
     if db == ":memory:" or db.startswith("file::memory:"):
         raise EvalError("--db :memory: cannot hold an evaluation (each worker would get its "
                         "own empty database, and nothing would be kept): give a file")
-    workers = workers or default_workers()
-    if workers < 1:
+    if workers is not None and workers < 1:
         raise EvalError(f"--workers must be at least 1, not {workers}")
-    run = EvalRun(db=db, plan=list(plan), workers=workers, context=context or MP_CONTEXT)
+    check_storage(store_calls)
+    if executor is None:
+        executor = build_executor(DEFAULT_EXECUTOR, ExecutorOptions(
+            workers=workers, context=context), pm)
+    run = EvalRun(db=db, plan=list(plan), workers=executor.workers,
+                  context=context or MP_CONTEXT, executor=executor.name)
     started = time.perf_counter()
     by_key: dict[str, int] = {}
     with Store(db, timeout=STORE_TIMEOUT) as store:
@@ -328,23 +345,24 @@ def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, pm: HrtmlPluginManage
             if progress is not None:
                 progress(finished, total)
 
+    job = EvalJob(db=db, pm=pm, store_calls=store_calls)
     if pending:
-        if workers == 1 or len(pending) == 1:
-            with Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT) as store:
-                collect((run_trial(spec, store, pm) for spec in pending), last=False)
-        else:
-            ctx = multiprocessing.get_context(run.context)
-            with ctx.Pool(min(workers, len(pending)), initializer=_init_worker,
-                          initargs=(db, pm.entry_points_loaded, os.getpid())) as pool:
-                collect(pool.imap_unordered(_run_in_worker, pending, chunksize=1), last=False)
-                pool.close()
-                pool.join()
+        try:
+            collect(executor.run(pending, job), last=False)
+        finally:
+            executor.close()
         # Trials a killed earlier run left 'running' (its processes were still exiting when
         # this run started) are abandoned now, and the ones this run skipped for them played.
-        with Store(db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT) as store:
+        with open_store(job) as store:
             run.abandoned_marked = store.mark_abandoned(s.key for s in pending)
             collect((run_trial(spec, store, pm) for spec in retry), last=True)
     run.trial_ids = [by_key[s.key] for s in plan if s.key in by_key]
     run.trial_ids = list(dict.fromkeys(run.trial_ids))
     run.seconds = time.perf_counter() - started
     return run
+
+
+def open_store(job: EvalJob) -> Store:
+    """The store as an evaluation writes it: ticks committed in groups, calls kept as told."""
+    return Store(job.db, commit_every=STORE_COMMIT_EVERY, timeout=STORE_TIMEOUT,
+                 calls=job.store_calls)
