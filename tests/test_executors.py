@@ -27,7 +27,7 @@ from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.store import Store
 
 ray = pytest.importorskip("ray", reason="the ray extra is not installed")
-from hrtml_plugins.executors.ray_executor import (  # noqa: E402
+from hrtml_plugins.executors.ray_executor import (
     RETRIES,
     LLMSlots,
     RayExecutor,
@@ -159,13 +159,14 @@ def test_killing_the_driver_midway_then_rerunning_resumes(tmp_path):
     args = [sys.executable, "-m", "hrtml_core.cli", "eval", "--executor", "ray", "--layouts",
             "easy,medium", "--participants", "2", "--seconds", "30", "--db", str(db),
             "--json", "-q"]
-    driver = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    log = (tmp_path / "driver.log").open("w")
+    driver = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log,
                               start_new_session=True)
     try:
         deadline = time.monotonic() + 90
         while _finished(db) < 2 and driver.poll() is None and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert driver.poll() is None, driver.stderr.read().decode()[-2000:]
+        assert driver.poll() is None, (tmp_path / "driver.log").read_text()[-2000:]
         os.kill(driver.pid, signal.SIGKILL)  # the driver alone, mid-sweep
         driver.wait(10)
     finally:
@@ -173,9 +174,11 @@ def test_killing_the_driver_midway_then_rerunning_resumes(tmp_path):
             os.killpg(driver.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
+        log.close()
     done = _finished(db)
     assert 2 <= done < 20
-    rerun = subprocess.run(args[:-1], capture_output=True, text=True, timeout=120)
+    rerun = subprocess.run(args[:-1], check=False, capture_output=True, text=True,
+                           timeout=120)
     assert rerun.returncode == 0, rerun.stderr[-2000:]
     assert f"20 trials: {20 - done} run, {done} already in the store, 0 failed" in rerun.stderr
     with Store(db, readonly=True) as store:
@@ -184,11 +187,11 @@ def test_killing_the_driver_midway_then_rerunning_resumes(tmp_path):
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["--executor", "dask"], "error: --executor: unknown executor 'dask'; known executors: "
-                             "local, ray"),
+    (["--executor", "dask"], ("error: --executor: unknown executor 'dask'; known executors: "
+                              "local, ray")),
     (["--address", "auto"], "error: --address is not an option of the local executor"),
-    (["--max-concurrent-llm", "4"], "error: --max-concurrent-llm is not an option of the "
-                                    "local executor"),
+    (["--max-concurrent-llm", "4"], ("error: --max-concurrent-llm is not an option of the "
+                                     "local executor")),
     (["--executor", "ray", "--max-concurrent-llm", "0"],
      "error: --max-concurrent-llm must be at least 1, not 0"),
     (["--store-calls", "some"], "error: --store-calls is compact or full, not 'some'"),

@@ -32,7 +32,13 @@ from hrtml_core.store.rows import (
     TrialRow,
 )
 from hrtml_core.store.schema import StoreError, check_readable, identify, migrate
-from hrtml_core.store.texts import CallStorage, TextWriter, call_columns, check_storage
+from hrtml_core.store.texts import (
+    CallStorage,
+    TextWriter,
+    call_columns,
+    check_storage,
+    compact_rows,
+)
 from hrtml_core.store.writers import writer_alive, writer_id
 
 
@@ -239,6 +245,19 @@ class Store(StoreReads):
             conn.execute("INSERT INTO trial_claims (settings_key, trial_id, writer, claimed_at) "
                          "VALUES (?, ?, ?, ?)", (key, trial_id, self._writer, _now()))
         return trial_id, None
+
+    def compact_calls(self) -> int:
+        """Keep the calls stored inline (an older store, or one written ``full``) the compact
+        way, then give the space back to the file (VACUUM); returns the rows rewritten."""
+        with self._transaction() as conn:
+            try:
+                changed = compact_rows(conn, self._texts)
+            except BaseException:
+                self._texts.forget()
+                raise
+        if changed:
+            self._conn.execute("VACUUM")
+        return changed
 
     def set_trial_info(self, trial_id: int, info: TrialInfo) -> None:
         """Replace a running trial's settings (a trial claimed before it was played

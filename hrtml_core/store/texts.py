@@ -119,3 +119,22 @@ def read_texts(conn: sqlite3.Connection, ids: Iterable[int]) -> dict[int, str]:
                 f"SELECT id, body FROM call_texts WHERE id IN ({marks})", chunk):
             texts[int(text_id)] = zlib.decompress(body).decode("utf-8")
     return texts
+
+
+def compact_rows(conn: sqlite3.Connection, writer: TextWriter) -> int:
+    """Rewrite the calls a store kept inline (before version 6, or written ``full``) in
+    compact form; returns how many rows changed. Run inside a transaction."""
+    rows = conn.execute(
+        "SELECT id, backend, request_json, response_json FROM backend_calls WHERE "
+        "request_ref IS NULL AND response_ref IS NULL AND "
+        "(request_json != ? OR response_json != ?)", (NO_TEXT, NO_TEXT)).fetchall()
+    for call_id, backend, request, response in rows:
+        request_json, response_json, request_text, response_text = call_columns(
+            backend, request or NO_TEXT, response or NO_TEXT, "compact")
+        conn.execute(
+            "UPDATE backend_calls SET request_json = ?, response_json = ?, request_ref = ?, "
+            "response_ref = ? WHERE id = ?",
+            (request_json, response_json,
+             None if request_text is None else writer.ref(conn, request_text),
+             None if response_text is None else writer.ref(conn, response_text), call_id))
+    return len(rows)
