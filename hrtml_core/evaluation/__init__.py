@@ -6,8 +6,10 @@ participant's trials in a randomized order:
 - `plan`: the participants (a sampled population or copies of one human
   model), their trials, orders and seeds (`plan_trials`), early name checks;
 - `run`: `run_eval` plays the trials the store does not already have
-  (resumable through the trials' settings keys) in parallel worker
-  processes, each writing into the same SQLite store;
+  (resumable through the trials' settings keys) with an executor (`executor`:
+  the plugin kind; the built-in ``local`` one runs parallel worker processes,
+  each writing into the same SQLite store, ``ray`` runs Ray tasks whose rows
+  the driver writes, see `shipped`);
 - `metrics`: `trial_metrics` and `summarize` recompute the per-layout,
   per-mode figures from the store alone (see docs/evaluation.md).
 

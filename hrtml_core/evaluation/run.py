@@ -351,6 +351,7 @@ def run_eval(plan: Sequence[TrialSpec], db: str | Path, *, pm: HrtmlPluginManage
             collect(executor.run(pending, job), last=False)
         finally:
             executor.close()
+        run.workers = executor.workers  # a joined cluster's CPUs are known once connected
         # Trials a killed earlier run left 'running' (its processes were still exiting when
         # this run started) are abandoned now, and the ones this run skipped for them played.
         with open_store(job) as store:
