@@ -154,11 +154,13 @@ def _finished(db: Path) -> int:
         return 0
 
 
-def test_killing_the_driver_midway_then_rerunning_resumes(tmp_path):
+def test_killing_the_driver_midway_then_rerunning_resumes(local_ray, tmp_path):
+    """The killed driver started its own Ray instance; the rerun joins the tests' one
+    (`--address`), so both ways of getting a cluster are used."""
     db = tmp_path / "killed.db"
     args = [sys.executable, "-m", "hrtml_core.cli", "eval", "--executor", "ray", "--layouts",
-            "easy,medium", "--participants", "2", "--seconds", "30", "--db", str(db),
-            "--json", "-q"]
+            "easy,medium", "--modes", "passive,active,adaptive", "--participants", "2",
+            "--seconds", "20", "--db", str(db), "--json", "-q"]
     log = (tmp_path / "driver.log").open("w")
     driver = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log,
                               start_new_session=True)
@@ -176,14 +178,16 @@ def test_killing_the_driver_midway_then_rerunning_resumes(tmp_path):
             pass
         log.close()
     done = _finished(db)
-    assert 2 <= done < 20
-    rerun = subprocess.run(args[:-1], check=False, capture_output=True, text=True,
-                           timeout=120)
+    assert 2 <= done < 12
+    address = local_ray.get_runtime_context().gcs_address
+    rerun = subprocess.run([*args[:-1], "--address", address], check=False,
+                           capture_output=True, text=True, timeout=120)
     assert rerun.returncode == 0, rerun.stderr[-2000:]
-    assert f"20 trials: {20 - done} run, {done} already in the store, 0 failed" in rerun.stderr
+    assert f"12 trials: {12 - done} run, {done} already in the store, 0 failed" in rerun.stderr
     with Store(db, readonly=True) as store:
         finished = [t for t in store.trials() if t.status == "finished"]
-        assert len({t.settings_key for t in finished}) == len(finished) == 20
+        assert len({t.settings_key for t in finished}) == len(finished) == 12
+        assert {t.status for t in store.trials()} <= {"finished", "crashed"}
 
 
 @pytest.mark.parametrize(("args", "message"), [
