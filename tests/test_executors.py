@@ -12,6 +12,7 @@ import signal
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -31,6 +32,7 @@ from hrtml_plugins.executors.ray_executor import (
     RETRIES,
     LLMSlots,
     RayExecutor,
+    SlotLimited,
     play_task,
 )
 
@@ -140,6 +142,37 @@ def test_hosted_calls_wait_for_a_slot_of_the_cluster(local_ray):
     ray.get(slots.release.remote())
     ray.get(second)
     assert ray.get(slots.figures.remote()) == {"limit": 1, "busy": 1, "peak": 1}
+
+
+def test_a_slot_limited_backend_makes_one_hosted_call_at_a_time(local_ray):
+    class Hosted:
+        name = "litellm:test/model"
+        inline = False
+
+        def __init__(self) -> None:
+            self.now = self.most = self.calls = 0
+            self.lock = threading.Lock()
+
+        def complete(self, request: Any) -> Any:
+            with self.lock:
+                self.now += 1
+                self.most = max(self.most, self.now)
+            time.sleep(0.02)  # a call in flight, so that overlapping ones would show
+            with self.lock:
+                self.now -= 1
+                self.calls += 1
+            return request
+
+    hosted = Hosted()
+    backend = SlotLimited(hosted, LLMSlots.remote(1))
+    threads = [threading.Thread(target=lambda: [backend.complete(i) for i in range(3)])
+               for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(60)
+    assert (hosted.calls, hosted.most) == (12, 1)
+    assert backend.name == "litellm:test/model" and backend.inline is False  # passed through
 
 
 def _finished(db: Path) -> int:
