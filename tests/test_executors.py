@@ -232,6 +232,9 @@ def test_killing_the_driver_midway_then_rerunning_resumes(local_ray, tmp_path):
     (["--executor", "ray", "--max-concurrent-llm", "0"],
      "error: --max-concurrent-llm must be at least 1, not 0"),
     (["--store-calls", "some"], "error: --store-calls is compact or full, not 'some'"),
+    (["--executor", "ray", "--address", "127.0.0.1:1"],
+     "error: --address 127.0.0.1:1: no Ray cluster answers there"),
+    (["--executor", "ray", "--address", "head-node"], "error: --address 'head-node': give auto, "),
     (["--executor", " "], "error: --executor is empty"),
 ])
 def test_bad_executor_options_are_one_line_before_any_work(args, message, tmp_path):

@@ -21,6 +21,7 @@ in the store, so resuming and two runs on one store behave as with the local exe
 from __future__ import annotations
 
 import asyncio
+import socket
 import time
 from collections import deque
 from collections.abc import Iterator, Sequence
@@ -48,6 +49,8 @@ IN_FLIGHT_PER_CPU = 2
 """Tasks sent ahead per cluster CPU (claims are taken just before sending)."""
 HOSTED_BACKENDS = frozenset({"litellm"})
 """Registered backends whose calls `max_concurrent_llm` limits."""
+CONNECT_SECONDS = 5.0
+"""How long `check_address` waits for the cluster's port to answer."""
 
 
 @ray.remote(num_cpus=0)
@@ -136,6 +139,8 @@ class RayExecutor:
         self._task = task or play_task
         self._started = False
         self.slots: Any = None
+        if self.address is not None:
+            check_address(self.address)  # Ray would retry an unreachable one for ever
 
     def _connect(self) -> None:
         if ray.is_initialized():  # a caller (a notebook, a test) connected already
@@ -203,6 +208,22 @@ class RayExecutor:
         self._started = False
 
 
+def check_address(address: str, timeout: float = CONNECT_SECONDS) -> None:
+    """Refuse, in one line, an address that is malformed or where nothing listens
+    (``auto`` is left to Ray, which says at once when no cluster runs here)."""
+    if address == "auto":
+        return
+    host, colon, port = address.removeprefix("ray://").rpartition(":")
+    if not colon or not port.isdigit() or not host:
+        raise HrtmlError(f"--address {address!r}: give auto, HOST:PORT (the head's GCS, "
+                         "6379 by default) or ray://HOST:PORT (Ray Client, 10001)")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as error:
+        raise HrtmlError(f"--address {address}: no Ray cluster answers there "
+                         f"({error.strerror or error})") from None
+
+
 def _describe(error: BaseException) -> str:
     """The task's own error, in one line, without Ray's traceback wrapping."""
     cause = getattr(error, "cause", None)
@@ -213,10 +234,12 @@ def _describe(error: BaseException) -> str:
 
 
 __all__ = [
+    "CONNECT_SECONDS",
     "HOSTED_BACKENDS",
     "RETRIES",
     "LLMSlots",
     "RayExecutor",
     "SlotLimited",
+    "check_address",
     "play_task",
 ]
