@@ -2,9 +2,9 @@
 
 One small evaluation is stored three ways: with every call's text inline (`--store-calls
 full`, what every store held before version 6), compact as it is played (the default), and
-full then compacted by `hrtml store upgrade --compact`; a copy of the full one is turned
-back into a version 5 file. Reports, replays, the metrics and the recorded answers the
-replay backend gives must be the same from all four.
+full then compacted by `hrtml store upgrade --compact`; copies of the full one are turned
+back into version 5 and version 4 files. Reports, replays, the metrics and the recorded
+answers the replay backend gives must be the same from all of them.
 """
 
 from __future__ import annotations
@@ -48,6 +48,11 @@ def stores(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
                        "ALTER TABLE backend_calls DROP COLUMN response_ref; "
                        "DROP TABLE call_texts; PRAGMA user_version = 5;")
     conn.close()
+    paths["v4"] = folder / "v4.db"
+    shutil.copy(paths["v5"], paths["v4"])
+    conn = sqlite3.connect(paths["v4"])  # and version 4: no claims either
+    conn.executescript("DROP TABLE trial_claims; PRAGMA user_version = 4;")
+    conn.close()
     return paths
 
 
@@ -63,7 +68,8 @@ def report_text(db: Path, out: Path) -> dict[str, bytes]:
 def test_reports_and_metrics_are_the_same_however_calls_are_kept(stores, tmp_path):
     reports = {name: report_text(db, tmp_path / name) for name, db in stores.items()}
     assert reports["full"] and "trials.csv" in reports["full"]
-    assert reports["compact"] == reports["upgraded"] == reports["v5"] == reports["full"]
+    assert reports["compact"] == reports["upgraded"] == reports["v5"] == reports["v4"] == \
+        reports["full"]
     rows = {}
     for name, db in stores.items():
         with Store(db, readonly=True) as store:
@@ -77,7 +83,7 @@ def test_replays_are_the_same_however_calls_are_kept(stores):
         ids = [t.id for t in store.trials()]
     for trial_id in ids:
         want = frames(str(stores["full"]), trial_id)
-        for name in ("compact", "upgraded", "v5"):
+        for name in ("compact", "upgraded", "v5", "v4"):
             assert frames(str(stores[name]), trial_id) == want, (name, trial_id)
 
 
