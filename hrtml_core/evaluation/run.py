@@ -1,10 +1,11 @@
-"""Running an evaluation's plan: trials in worker processes, into one store, resumable.
+"""Running an evaluation's plan: the missing trials, by an executor, into one store, resumable.
 
-`run_eval` plays the trials of a plan that the store does not already have
-(through their settings keys) in parallel worker processes, each writing
-into the same SQLite store through an `EvalSink`. The robot, its feedback
-modes and the session loop are the ones people play with; only the human
-is simulated (see docs/evaluation.md).
+`run_eval` finds the trials of a plan that the store does not already have
+(through their settings keys) and hands them to an executor (`executor.py`; the
+built-in ``local`` one runs them in parallel worker processes, each writing into
+the same SQLite store through an `EvalSink`, with the pool machinery below).
+The robot, its feedback modes and the session loop are the ones people play
+with; only the human is simulated (see docs/evaluation.md).
 """
 
 from __future__ import annotations
