@@ -107,7 +107,7 @@ def test_structured_answer_is_validated_and_used(server, monkeypatch):
 def test_malformed_answers_are_retried_with_the_error_shown_then_fall_back(server):
     server.add(Reply.chat("Sure! The robot should get an onion."),
                Reply.chat("{not json"),
-               Reply.chat('{"robot_subtask": 99}'))
+               Reply.chat('{"robot_subtask": 99, "human_subtask": null}'))
     r = reasoner(stub_backend(server))
     result = r.call(RequestKind.ASSIGN, situation())
     r.close()

@@ -62,9 +62,9 @@ def test_invalid_answer_is_retried_with_the_error_shown():
 
 
 def test_game_check_refuses_unknown_and_infeasible_ids_then_falls_back():
-    backend = Scripted(json.dumps({"robot_subtask": 99}),
-                       json.dumps({"robot_subtask": 1}),  # a put, with empty hands
-                       json.dumps({"robot_subtask": 7}))
+    backend = Scripted(json.dumps({"robot_subtask": 99, "human_subtask": None}),
+                       json.dumps({"robot_subtask": 1, "human_subtask": None}),  # a put,
+                       json.dumps({"robot_subtask": 7, "human_subtask": None}))  # empty hands
     result = Reasoner(backend, fallback=RulesBackend()).call(RequestKind.ASSIGN, situation())
     rec = result.record
     assert rec.fallback and rec.outcome == "invalid" and rec.attempts == 3

@@ -20,9 +20,13 @@ llm_app = typer.Typer(help="Reasoning backends: which one --llm picks, and wheth
 @llm_app.command("which")
 def llm_which(ctx: typer.Context, llm: LlmOpt = "auto") -> None:
     """Say which backend a --llm value picks, and why (useful for auto)."""
+    from hrtml_core.errors import HrtmlError
     from hrtml_core.reasoning.select import describe_choice
 
-    typer.echo(describe_choice(llm, plugin_manager(ctx)))
+    try:
+        typer.echo(describe_choice(llm, plugin_manager(ctx)))
+    except HrtmlError as error:
+        raise fail(error) from None
 
 
 @llm_app.command("check")
@@ -48,14 +52,16 @@ def llm_check(
     from hrtml_core.reasoning.samples import sample_situation
     from hrtml_core.reasoning.select import choose, prompts_for, resolve_backend
 
+    if not llm.strip():
+        raise fail("--llm is empty: give a backend (rules, local, auto, PROVIDER/MODEL, ...)")
     pm = plugin_manager(ctx)
-    choice = choose(llm, pm)
-    try:
+    try:  # a bad value, a missing key, extra or model file: one error line, as in eval
+        choice = choose(llm, pm)
         backend = resolve_backend(choice, pm)
-        backend.check_ready()  # a missing key, extra or model file: one error, no trials
+        backend.check_ready()
+        prompt_set = resolve_prompt_set(prompts_for(prompts, backend), pm)
     except HrtmlError as error:
         raise fail(error) from None
-    prompt_set = resolve_prompt_set(prompts_for(prompts, backend), pm)
     rules = pm.registry("llm_backend").get("rules")()
     reasoner = Reasoner(backend, fallback=rules, render=make_renderer(prompt_set))
     if not as_json:

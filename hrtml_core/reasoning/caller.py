@@ -11,7 +11,7 @@ from __future__ import annotations
 import concurrent.futures
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -47,7 +47,9 @@ class CallRecord:
     tokens_in: int = 0
     tokens_out: int = 0
     outcome: str = "ok"
-    """ok | invalid | error | timeout (the backend's last attempt), fallback when it was replaced."""
+    """ok | invalid | error | timeout (the backend's last attempt), fallback when it was
+    replaced; late | cancelled when the trial ended before the answer was applied
+    (`hrtml_core.framework.calls`)."""
     fallback: bool = False
     attempts: int = 1
     error: str = ""
@@ -140,10 +142,12 @@ class Reasoner:
             except concurrent.futures.TimeoutError as exc:  # the deadline, or the backend's own
                 outcome = "timeout"
                 errors.append(str(exc) or f"no answer within {self.deadlines[kind]:g} s")
+                asked = request.asking or asked
                 break
             except Exception as exc:  # noqa: BLE001 - a backend bug must not crash the game
                 outcome = "error"
                 errors.append(f"{type(exc).__name__}: {exc}")
+                asked = request.asking or asked
                 continue
             tokens_in += completion.tokens_in
             tokens_out += completion.tokens_out
@@ -225,6 +229,18 @@ class Reasoner:
             self._pool = None
 
 
+def who_answered(records: Sequence[CallRecord]) -> str:
+    """Who answered a message's calls, in words: ``classify: rules; revise: local:X failed
+    (invalid), rules fallback answered`` (``hrtml chat``, the browser's panel)."""
+    parts = []
+    for c in records:
+        kind = c.kind.replace("_message", "").replace("_graph", "").replace("_status", "")
+        who = (f"{c.backend} failed ({c.outcome}), rules fallback answered"
+               if c.fallback else c.backend)
+        parts.append(f"{kind}: {who}")
+    return "; ".join(parts)
+
+
 def _spent(start: float, virtual: float) -> float:
     """The call's time so far: a simulated backend's reported latency stands for all of it
     (so a simulation is reproducible), else the time measured."""
@@ -259,4 +275,4 @@ def _retry_messages(completion: Completion, problems: list[str]) -> list[dict[st
     ]
 
 
-__all__ = ["DEFAULT_DEADLINES", "CallRecord", "CallResult", "Reasoner"]
+__all__ = ["DEFAULT_DEADLINES", "CallRecord", "CallResult", "Reasoner", "who_answered"]

@@ -13,8 +13,9 @@ from pydantic import BaseModel
 
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.progress import feasible
-from hrtml_core.graph.subtask import OPEN_STATUSES
+from hrtml_core.graph.subtask import OPEN_STATUSES, Status, Subtask
 from hrtml_core.graph.validation import GraphError
+from hrtml_core.reasoning.instructions import cost_from
 from hrtml_core.reasoning.requests import (
     AssignmentAnswer,
     Classification,
@@ -51,10 +52,55 @@ def _check_classification(answer: Classification, s: Situation) -> list[str]:
     return []
 
 
+def takeable(s: Situation, who: str, exclude: set[int]) -> list[tuple[Subtask, int]]:
+    """The ready subtasks `who` may take now, each with its cost from the chef's cell.
+
+    The Manager's rules of who may take what: not one given to the other chef (or in
+    `exclude`), not a temporary subtask asked of the other chef, not one the other chef
+    prefers while it is free, only what the chef can do with what it holds and can
+    reach, and the robot starts the next soup only while the other chef carries this one.
+    The rules backend picks from these; an answer that gives nobody anything while one
+    of them exists for a free chef is refused.
+    """
+    graph = s.graph
+    if graph is None:
+        return []
+    chef = s.state.chefs[s.chef_index(who)]
+    other = "human" if who == "robot" else "robot"
+    other_task = s.assigned.get(other)
+    other_on_current = other_task is not None and other_task in graph and \
+        graph.get(other_task).soup == graph.soup
+    out = []
+    for node in graph.ready():
+        if node.id in exclude or node.assignee not in (None, who):
+            continue
+        if node.soup > graph.soup and not other_on_current and who == "robot":
+            continue
+        if node.status == Status.EMERGENCY and node.preferred not in (None, who):
+            continue
+        if node.preferred not in (None, who) and node.preferred in s.free:
+            continue
+        if not feasible(node, chef.held, s.layout):
+            continue
+        cost = cost_from(node, chef.cell, s.costs)
+        if cost is not None:
+            out.append((node, cost))
+    return out
+
+
 def _check_assignment(answer: AssignmentAnswer, s: Situation) -> list[str]:
     problems: list[str] = []
     if s.graph is None:
         return ["there is no graph"]
+    if answer.robot_subtask is None and answer.human_subtask is None:
+        taken = {sid for sid in s.assigned.values() if sid is not None}
+        for who in s.free:
+            options = takeable(s, who, taken)
+            if options:
+                ids = ", ".join(str(node.id) for node, _ in options[:5])
+                problem = (f"the {who} is free and can take ready subtask(s) {ids}: "
+                           "assign one instead of nobody")
+                return [problem]
     picks = {"robot": answer.robot_subtask, "human": answer.human_subtask}
     if picks["robot"] is not None and picks["robot"] == picks["human"]:
         problems.append("the robot and the human cannot get the same subtask")

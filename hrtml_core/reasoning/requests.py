@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any, Literal
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 
 from hrtml_core.graph.revisions import Revision
 from hrtml_core.graph.subtask import Role, Subtask
@@ -36,50 +36,64 @@ class RequestKind(StrEnum):
 
 # ------------------------------------------------------------ responses ----
 
-class GraphAnswer(BaseModel):
+class Answer(BaseModel):
+    """What every answer shares: unknown fields are refused, and a field whose absence
+    would stand for a decision (assign nobody, nothing finished, no change) is required,
+    so ``{}`` or an object of other fields is an invalid answer that is asked again
+    (and, at the end, replaced by the fallback), never a silent "do nothing"."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+class GraphAnswer(Answer):
     """Answer to GENERATE_GRAPH: the subtasks of the graph for the current order."""
 
     subtasks: list[Subtask] = Field(max_length=40)
 
 
-class Classification(BaseModel):
+class Classification(Answer):
     """Answer to CLASSIFY: HRT-ML's query types.
 
     1 structure change, 2 preference, 3 temporary subtask, 0 unsure (then
-    `question` is a short clarifying question for the human).
+    `question` is a short clarifying question for the human; the game check asks for it).
     """
 
     query_type: Literal[0, 1, 2, 3]
     question: str = Field(default="", max_length=200)
 
 
-class RevisionAnswer(BaseModel):
+class RevisionAnswer(Answer):
     """Answer to REVISE: the graph changes and one short sentence back to the human."""
 
     reply: str = Field(max_length=200)
-    revisions: list[Revision] = Field(default_factory=list, max_length=12)
+    revisions: list[Revision] = Field(max_length=12)
 
 
-class SuggestionAnswer(BaseModel):
+class SuggestionAnswer(Answer):
     """Answer to SUGGEST: HRT-ML's two proactive suggestions plus the change to accept."""
 
     coordinator_suggestion: str = Field(max_length=200)
     preference_suggestion: str = Field(default="", max_length=200)
-    revisions: list[Revision] = Field(default_factory=list, max_length=12)
+    revisions: list[Revision] = Field(max_length=12)
 
 
-class AssignmentAnswer(BaseModel):
-    """Answer to ASSIGN: a subtask for each free chef and an instruction for the human."""
+class AssignmentAnswer(Answer):
+    """Answer to ASSIGN: a subtask (or null) for each chef and an instruction for the human.
 
-    robot_subtask: int | None = None
-    human_subtask: int | None = None
+    Both picks are required: null is an explicit "nothing for this chef", and an answer
+    that gives nobody anything while a free chef could take a ready subtask is refused
+    by the game check.
+    """
+
+    robot_subtask: int | None
+    human_subtask: int | None
     instruction: str = Field(default="", max_length=200)
 
 
-class StatusAnswer(BaseModel):
-    """Answer to JUDGE: which subtasks the last interacts finished."""
+class StatusAnswer(Answer):
+    """Answer to JUDGE: which subtasks the last interacts finished (``[]``: none)."""
 
-    finished_subtask_ids: list[int] = Field(default_factory=list, max_length=20)
+    finished_subtask_ids: list[int] = Field(max_length=20)
 
 
 RESPONSE_MODELS: dict[RequestKind, type[BaseModel]] = {
@@ -176,6 +190,10 @@ class Request:
     situation: Situation
     messages: list[dict[str, str]] = field(default_factory=list)
     """Chat messages rendered from the prompt set (LLM backends use these)."""
+    asking: str = ""
+    """The part being asked right now, set by a backend made of several before it asks
+    one (``local+rules`` names its model): a call that times out or fails there is
+    recorded against that part, not the combined backend."""
 
     @property
     def response_model(self) -> type[BaseModel]:

@@ -25,6 +25,7 @@ from typing import Any
 from hrtml_core.graph.progress import feasible, finishes
 from hrtml_core.graph.subtask import OPEN_STATUSES, Status, TaskType
 from hrtml_core.graph.validation import allowed_tiles
+from hrtml_core.reasoning.checks import takeable
 from hrtml_core.reasoning.requests import RequestKind, Situation
 
 Schema = dict[str, Any]
@@ -101,12 +102,19 @@ def _assign(s: Situation) -> Schema:
             ids = [n.id for n in graph.subtasks if n.status in OPEN_STATUSES
                    and n.assignee in (None, who) and feasible(n, held, s.layout)]
         options[who] = [*ids, None]
+    # Nobody at all only when no free chef can take a ready subtask (the game check's rule).
+    taken = {sid for sid in s.assigned.values() if sid is not None}
+    nobody_ok = not any(takeable(s, who, taken) for who in s.free)
     branches = []
     for robot in options["robot"]:
-        human = [h for h in options["human"] if h is None or h != robot]
+        human = [h for h in options["human"] if (h is None and (robot is not None or nobody_ok))
+                 or (h is not None and h != robot)]
+        if not human:
+            continue
         branches.append(obj(robot_subtask=const(robot), human_subtask=enum(human),
                             instruction=text(80)))
-    return one_of(branches)
+    return one_of(branches or [obj(robot_subtask=const(None), human_subtask=const(None),
+                                   instruction=text(80))])
 
 
 def _judge(s: Situation) -> Schema:

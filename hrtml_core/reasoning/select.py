@@ -10,8 +10,9 @@ with a ``/``: ``openai/gpt-4o``). A value is resolved, in this order:
    ``local`` backend when its ``available()`` says it can run, else ``rules``;
 2. an alias of some backend;
 3. ``WORD`` or ``WORD:ARG`` where a backend claims ``WORD`` as a prefix;
-4. a whole-value claim (``matches``), backends asked in registration order;
-5. any other registered name, ``NAME`` or ``NAME:ARG`` (built as ``factory(ARG)``).
+4. any other registered name, ``NAME`` or ``NAME:ARG`` (built as ``factory(ARG)``);
+5. a whole-value claim (``matches``), backends asked in registration order (litellm:
+   ``PROVIDER/MODEL``, or a bare model name when ``HRTML_LLM_BASE_URL`` is set).
 
 The built-in claims (``hrtml_plugins.llm_backends``) give ``rules``, ``local``,
 ``local:PATH.gguf``, ``replay:DB``, ``litellm:MODEL`` and ``PROVIDER/MODEL``. This module
@@ -156,11 +157,11 @@ class BackendTable:
             name = self.prefixes[word]
             return Choice(raw, name, self._argument(name, word, colon, arg),
                           self.claims[name].reason(arg or None))
+        if word in self.claims:  # a registered name wins over a guess at a model string
+            return Choice(raw, word, arg or None, self.claims[word].reason(arg or None))
         for name, claims in self.claims.items():
             if claims.matches is not None and claims.matches(raw):
                 return Choice(raw, name, raw, claims.reason(raw))
-        if word in self.claims:
-            return Choice(raw, word, arg or None, self.claims[word].reason(arg or None))
         raise BackendSpecError(self.unknown(raw))
 
     def _argument(self, name: str, word: str, colon: str, arg: str) -> str | None:

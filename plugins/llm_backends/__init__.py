@@ -10,6 +10,7 @@ message naming what to install. Each registration also claims its ``--llm`` valu
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 from hrtml_core.hookspecs import Register, hookimpl
@@ -45,8 +46,13 @@ def _routed_reason(path: str | None) -> str:
 
 
 def _is_model_string(value: str) -> bool:
-    """litellm's model strings: ``provider/model`` (``openai/gpt-4o``, ``ollama/llama3.1``)."""
-    return "/" in value
+    """litellm's model strings: ``provider/model`` (``openai/gpt-4o``, ``ollama/llama3.1``),
+    or, with ``HRTML_LLM_BASE_URL`` set, a bare model name the OpenAI-compatible server
+    there serves (``qwen2.5-7b-instruct``; registered backends are matched first)."""
+    if "/" in value:
+        return True
+    bare = bool(value) and ":" not in value and not any(c.isspace() for c in value)
+    return bare and bool(os.environ.get("HRTML_LLM_BASE_URL", "").strip())
 
 
 def _litellm(*args: Any, **kwargs: Any) -> Any:

@@ -179,7 +179,7 @@ class DegradedBackend(Backend):
         s = request.situation
         graph = s.graph
         if graph is None or self.rng.random() < 0.5:
-            return SuggestionAnswer(coordinator_suggestion=USELESS_ADVICE)
+            return SuggestionAnswer(coordinator_suggestion=USELESS_ADVICE, revisions=[])
         rest = [n for n in graph.subtasks if n.status != Status.SUCCESS and not n.temporary
                 and n.preferred is None]
         fetch = [n.id for n in rest if n.item in ("onion", "tomato")]
@@ -187,7 +187,7 @@ class DegradedBackend(Backend):
         human, words, robot_words = (serve, "dishes and serving", "the ingredients") \
             if self.rng.random() < 0.5 else (fetch, "the ingredients", "dishes and serving")
         if not human:
-            return SuggestionAnswer(coordinator_suggestion=USELESS_ADVICE)
+            return SuggestionAnswer(coordinator_suggestion=USELESS_ADVICE, revisions=[])
         text = f"How about you handle {words} and I take care of {robot_words}?"
         return SuggestionAnswer(coordinator_suggestion="", preference_suggestion=text,
                                 revisions=[SetNotes(ids=human, notes=f"human handles {words}",

@@ -8,9 +8,9 @@ human's preferences (a subtask the human prefers is left for the human).
 
 from __future__ import annotations
 
-from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import Status, Subtask
-from hrtml_core.reasoning.instructions import cost_from, instruction
+from hrtml_core.reasoning.checks import takeable
+from hrtml_core.reasoning.instructions import instruction
 from hrtml_core.reasoning.requests import AssignmentAnswer, Situation
 
 _FAR = 10_000
@@ -32,33 +32,10 @@ def _rank(s: Subtask, who: str, cost: int | None) -> tuple:
 
 def pick(situation: Situation, who: str, exclude: set[int]) -> Subtask | None:
     """The best open subtask for one chef, or None."""
-    graph = situation.graph
-    if graph is None:
+    options = takeable(situation, who, exclude)
+    if not options:
         return None
-    chef = situation.state.chefs[situation.chef_index(who)]
-    other = "human" if who == "robot" else "robot"
-    other_task = situation.assigned.get(other)
-    other_on_current = other_task is not None and other_task in graph and \
-        graph.get(other_task).soup == graph.soup
-    best, best_key = None, None
-    for s in graph.ready():
-        if s.id in exclude or s.assignee not in (None, who):
-            continue
-        if s.soup > graph.soup and not other_on_current and who == "robot":
-            continue  # the next soup only while the other chef carries this one
-        if s.status == Status.EMERGENCY and s.preferred not in (None, who):
-            continue  # a temporary subtask asked of the other chef
-        if s.preferred not in (None, who) and s.preferred in situation.free:
-            continue  # the other chef prefers it and is free to do it
-        if not feasible(s, chef.held, situation.layout):
-            continue
-        cost = cost_from(s, chef.cell, situation.costs)
-        if cost is None:
-            continue
-        key = _rank(s, who, cost)
-        if best_key is None or key < best_key:
-            best, best_key = s, key
-    return best
+    return min(options, key=lambda option: _rank(option[0], who, option[1]))[0]
 
 
 def assign(situation: Situation) -> AssignmentAnswer:

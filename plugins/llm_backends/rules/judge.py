@@ -10,7 +10,7 @@ from hrtml_core.reasoning.requests import Situation, StatusAnswer
 def judge(situation: Situation) -> StatusAnswer:
     graph = situation.graph
     if graph is None:
-        return StatusAnswer()
+        return StatusAnswer(finished_subtask_ids=[])
     done: list[int] = []
     for event in situation.events:
         if event.chef is None:

@@ -46,10 +46,11 @@ def revise_message(situation: Situation, previous: str | None = None) -> Revisio
 def revise(u: Understanding, situation: Situation) -> RevisionAnswer:
     """The revisions for `situation.graph` and one short sentence back to the human."""
     if u.query_type == 0:
-        return RevisionAnswer(reply=(u.question or "Could you say that another way?")[:200])
+        return RevisionAnswer(reply=(u.question or "Could you say that another way?")[:200],
+                              revisions=[])
     graph = situation.graph
     if graph is None:
-        return RevisionAnswer(reply="I have no plan to change yet.")
+        return RevisionAnswer(reply="I have no plan to change yet.", revisions=[])
     builders = {
         Intent.PREFERENCE: preference, Intent.HANDOFF: handoff, Intent.MAKE_WAY: make_way,
         Intent.MOVE: move, Intent.BRING: bring, Intent.FETCH: fetch,
@@ -58,7 +59,7 @@ def revise(u: Understanding, situation: Situation) -> RevisionAnswer:
     }
     build = builders.get(u.intent)
     if build is None:
-        return RevisionAnswer(reply="Could you say that another way?")
+        return RevisionAnswer(reply="Could you say that another way?", revisions=[])
     w = Work(situation, graph)
     reply = build(u, w)
     if u.notes and w.revisions:
@@ -67,7 +68,8 @@ def revise(u: Understanding, situation: Situation) -> RevisionAnswer:
     try:
         graph.copy().apply(revisions)
     except GraphError as err:
-        return RevisionAnswer(reply=f"Sorry, I couldn't change the plan: {err}"[:200])
+        return RevisionAnswer(reply=f"Sorry, I couldn't change the plan: {err}"[:200],
+                              revisions=[])
     return RevisionAnswer(reply=reply[:200], revisions=revisions)
 
 
