@@ -5,6 +5,7 @@ is not a model, and a backend that cannot run, as one error in eval and llm chec
 from __future__ import annotations
 
 import struct
+import threading
 import tomllib
 from dataclasses import replace
 from pathlib import Path
@@ -190,3 +191,31 @@ def test_chat_says_who_answered(pm):
                                 obj=pm)
     assert result.exit_code == 0, result.output
     assert "answered by: classify: rules; revise: rules" in result.stdout
+
+
+class Hanging(Model):
+    """A model that does not answer suggestions in time (a slow local model)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.release = threading.Event()
+
+    def complete(self, request: Request) -> Completion:
+        self.release.wait(10)
+        return super().complete(request)
+
+
+@pytest.mark.parametrize("kind", [RequestKind.SUGGEST, RequestKind.CLASSIFY])
+def test_a_model_that_times_out_inside_the_router_is_named_in_the_fallback_row(kind):
+    model = Hanging()
+    routed = RoutedBackend(model)
+    situation = replace(sample_situation(kind), message="hmm, maybe the thing over there?")
+    reasoner = Reasoner(routed, fallback=RulesBackend(), deadlines={kind: 0.3})
+    try:
+        result = reasoner.call(kind, situation)
+    finally:
+        model.release.set()
+        reasoner.close()
+    rec = result.record
+    assert rec.fallback and rec.outcome == "timeout"
+    assert rec.backend == "local:stub"  # the part that timed out, not "local+rules(...)"

@@ -2,12 +2,19 @@
 
 from __future__ import annotations
 
+import importlib.util
+import os
+import sys
 import time
 
+import pytest
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from webtools import browser, need_browser, server, shots, wait_for
 
 from hrtml_core.store import Store
+
+sys.path.insert(0, os.path.dirname(__file__))
+from openai_stub_server import Reply, StubServer
 
 HUMAN = "window.hrtml.state && window.hrtml.state.chefs.find(c => c.role === 'human')"
 
@@ -58,6 +65,9 @@ def test_play_in_the_browser(tmp_path):
         wait_for(page, "document.querySelectorAll('.msg.robot').length > 0")
         wait_for(page, f"JSON.stringify(window.hrtml.graph) !== {before!r}")
         assert "onion" in page.locator(".msg.human").first.inner_text()
+        # Under each robot message: who answered it.
+        via = page.locator(".msg.robot .via").first.inner_text()
+        assert via.startswith("answered by classify: rules"), via
         # Sending resumes the game.
         wait_for(page, "window.hrtml.paused === false")
         wait_for(page, f"window.hrtml.state.tick > {tick}")
@@ -81,3 +91,29 @@ def test_play_in_the_browser(tmp_path):
         texts = [m.text for m in store.messages(trial.id)]
         assert any("onion" in t for t in texts)
         assert len(store.ticks(trial.id)) == 48
+
+
+def test_play_says_when_the_rules_fallback_answered_instead(tmp_path, monkeypatch):
+    """A model that answers nothing usable (`{}`): the panel says the rules fallback
+    answered in its place, under the robot's reply (issue 11, honest output)."""
+    need_browser()
+    if importlib.util.find_spec("litellm") is None:
+        pytest.skip("litellm not installed (pip install 'hrtml[openai]')")
+    out = shots("play-fallback")
+    with StubServer(default=Reply.chat("{}")) as model:
+        monkeypatch.setenv("HRTML_LLM_BASE_URL", model.url)
+        monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+        with server("play", "--layout", "easy", "--mode", "passive", "--seconds", "60",
+                    "--llm", "stub-model", cwd=tmp_path) as srv, browser() as b:
+            page = b.new_page(viewport={"width": 1300, "height": 900})
+            page.goto(srv.url)
+            wait_for(page, HUMAN, timeout=90)  # litellm loads, then 3 tries at the graph
+            page.locator("#chat-input").click()
+            page.keyboard.type("you take the onions")
+            page.keyboard.press("Enter")
+            wait_for(page, "document.querySelector('.msg.robot .via.fallback') !== null",
+                     timeout=60)
+            page.screenshot(path=out / "fallback.png")
+            via = page.locator(".msg.robot .via.fallback").first.inner_text()
+    assert "classify: litellm:stub-model failed (invalid), rules fallback answered" in via, via
+    assert model.requests  # the model was asked first

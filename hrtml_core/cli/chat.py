@@ -14,6 +14,8 @@ from hrtml_core.cli.common import LayoutOpt, fail, plugin_manager
 def _exchange(session: Any, text: str) -> dict[str, Any]:
     """Send one message through a live session's Coordinator; report what changed and
     who answered each call it made (the backend, or the rules fallback in its place)."""
+    from hrtml_core.reasoning.caller import who_answered
+
     calls: list[Any] = []
     coordinator = session.coordinator
     record = coordinator.record
@@ -30,21 +32,11 @@ def _exchange(session: Any, text: str) -> dict[str, Any]:
         "graph_before": before,
         "graph_after": coordinator.graph.to_json(),
         "changes": list(reply.changes) if reply else [],
+        "who_answered": who_answered(calls),
         "answered_by": [{"kind": c.kind, "backend": c.backend, "fallback": c.fallback,
                          "outcome": c.outcome, "latency_ms": round(c.latency_ms, 1)}
                         for c in calls],
     }
-
-
-def who_answered(calls: list[dict[str, Any]]) -> str:
-    """"classify: rules; revise: local:X (fell back to rules: invalid)", for one message."""
-    parts = []
-    for c in calls:
-        kind = c["kind"].replace("_message", "").replace("_graph", "")
-        who = (f"{c['backend']} failed ({c['outcome']}), rules fallback answered"
-               if c["fallback"] else c["backend"])
-        parts.append(f"{kind}: {who}")
-    return "; ".join(parts)
 
 
 def chat_command(
@@ -94,7 +86,7 @@ def chat_command(
         for line in result["changes"]:
             typer.echo(printable(f"  changed: {line}"))
         if result["answered_by"]:
-            typer.echo(printable(f"  answered by: {who_answered(result['answered_by'])}"))
+            typer.echo(printable(f"  answered by: {result['who_answered']}"))
 
     if texts:
         for text in texts:

@@ -11,6 +11,11 @@ Three ways a call runs, by backend and clock:
   applied, in the loop, on the first tick after it arrives.
 In every case `done` runs on the loop's thread, where it re-checks the answer
 against the state as it is then (answers can arrive late).
+
+When the trial ends, `close` accounts for every call that was sent but never
+applied: an answer due after the last tick is recorded as ``late`` (its
+fallback flag kept, so fallbacks are not under-counted), a call still running
+as ``cancelled``. Calls still queued were never sent and are dropped.
 """
 
 from __future__ import annotations
@@ -20,10 +25,15 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Any
 
-from hrtml_core.reasoning.caller import Reasoner
+from hrtml_core.reasoning.caller import CallRecord, Reasoner
+
+LATE = "late"
+"""The answer came (or fell due) after the trial's last tick: it was never applied."""
+CANCELLED = "cancelled"
+"""The call was still running when the trial ended: no answer was waited for."""
 
 
 @dataclass
@@ -35,6 +45,9 @@ class _Pending:
     future: concurrent.futures.Future | None = None
     result: Any = None
     due_tick: int = 0
+    kind: str = ""
+    """The request kind, for the record of a call cancelled before it answered."""
+    sent_at: float = field(default_factory=time.perf_counter)
 
 
 class CallRunner:
@@ -59,8 +72,11 @@ class CallRunner:
         return any(p.label == label for p in self._pending)
 
     def submit(self, label: str, work: Callable[[], Any], done: Callable[[Any], None],
-               tick: int) -> None:
-        """Run `work` (a backend call) and later `done(result)` on the loop's thread."""
+               tick: int, kind: str = "") -> None:
+        """Run `work` (a backend call) and later `done(result)` on the loop's thread.
+
+        `kind` names the request (default: the label) in the record of a call the
+        trial's end cancels."""
         if self.inline:
             done(work())
             return
@@ -74,9 +90,10 @@ class CallRunner:
             if lag == 0:
                 done(result)
             else:
-                self._pending.append(_Pending(label, done, result=result, due_tick=tick + lag))
+                self._pending.append(_Pending(label, done, result=result, due_tick=tick + lag,
+                                              kind=kind or label))
             return
-        pending = _Pending(label, done, work=work)
+        pending = _Pending(label, done, work=work, kind=kind or label)
         self._pending.append(pending)
         with self._lock:
             self._queue.append(pending)
@@ -88,6 +105,7 @@ class CallRunner:
             return
         pending = self._queue.pop(0)
         self._running = True
+        pending.sent_at = time.perf_counter()
         pending.future = self.reasoner.executor().submit(self.reasoner.beside_loop,
                                                          pending.work)
         pending.future.add_done_callback(self._finished)
@@ -110,9 +128,49 @@ class CallRunner:
         for p in ready:
             p.done(p.future.result() if p.future is not None else p.result)
 
-    def close(self) -> None:
-        """Drop calls not yet started; the reasoner's executor is closed with the reasoner."""
+    def close(self, tick: int | None = None) -> list[CallRecord]:
+        """End the runner: drop calls not yet sent, and return a record of each call that
+        was sent but never applied (``late`` if it has answered, else ``cancelled``).
+
+        `tick` is the first tick after the trial (for the error text). Called once the
+        loop has stopped; a second call returns nothing.
+        """
         with self._lock:
             for p in self._queue:
                 p.work = None
             self._queue.clear()
+            pending, self._pending = self._pending, []
+        records = []
+        for p in pending:
+            if p.future is None and p.work is None and p.result is None:
+                continue  # queued, never sent
+            record = self._unapplied(p, tick)
+            if record is not None:
+                records.append(record)
+        return records
+
+    def _unapplied(self, p: _Pending, tick: int | None) -> CallRecord | None:
+        """The record of a call whose answer the trial will never apply."""
+        if p.future is not None and not p.future.done():
+            p.future.cancel()  # a call still on its way (wall clock): nothing to wait for
+            return CallRecord(kind=p.kind, backend=self.reasoner.backend.name,
+                              latency_ms=(time.perf_counter() - p.sent_at) * 1000,
+                              outcome=CANCELLED, attempts=0,
+                              error="still running when the trial ended")
+        result = p.result
+        if p.future is not None:
+            error = p.future.exception()
+            if error is not None:
+                return CallRecord(kind=p.kind, backend=self.reasoner.backend.name,
+                                  latency_ms=(time.perf_counter() - p.sent_at) * 1000,
+                                  outcome="error", error=f"{type(error).__name__}: {error}")
+            result = p.future.result()
+        record = getattr(result, "record", None)
+        if not isinstance(record, CallRecord):
+            return None  # the work recorded its own calls as it ran (suggestions)
+        when = f"due at tick {p.due_tick}" if p.future is None else "answered"
+        end = f", the trial ended at tick {tick}" if tick is not None else ""
+        was = ("fallback" if record.fallback else record.outcome)
+        note = f"{when} after the trial's last tick{end} (was {was}); never applied"
+        return replace(record, outcome=LATE,
+                       error=f"{note}; {record.error}" if record.error else note)

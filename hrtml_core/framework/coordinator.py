@@ -44,6 +44,8 @@ class Reply:
     awaiting: bool = False
     """Whether the robot waits for the human's answer (the conversation stays open)."""
     revisions: list[Revision] = field(default_factory=list)
+    calls: list[CallRecord] = field(default_factory=list)
+    """The calls that produced this reply (who answered it: the backend, or a fallback)."""
 
 
 def _note_key(s: Subtask) -> tuple[str, str | None, str]:
@@ -67,9 +69,12 @@ class Coordinator:
         self.pending_suggestion: SuggestionAnswer | None = None
         self._notes: dict[tuple[str, str | None, str], tuple[str, str | None]] = {}
 
-    def _call(self, kind: RequestKind, situation: Situation):
+    def _call(self, kind: RequestKind, situation: Situation,
+              calls: list[CallRecord] | None = None):
         result = self.reasoner.call(kind, situation)
         self.record(result.record)
+        if calls is not None:
+            calls.append(result.record)
         return result.answer
 
     # ------------------------------------------------------------- graphs --
@@ -176,7 +181,14 @@ class Coordinator:
 
     # ----------------------------------------------------------- dialogue --
     def on_message(self, text: str, situation: Situation) -> Reply:
-        """Handle one human chat message."""
+        """Handle one human chat message; the reply carries the calls that made it."""
+        calls: list[CallRecord] = []
+        reply = self._read_message(text, situation, calls)
+        reply.calls = calls
+        return reply
+
+    def _read_message(self, text: str, situation: Situation, calls: list[CallRecord]
+                      ) -> Reply:
         text = text.strip()
         if self.pending_suggestion is not None:
             suggestion, self.pending_suggestion = self.pending_suggestion, None
@@ -198,7 +210,7 @@ class Coordinator:
             history = [*history, f"human: {self.pending_question}", f"robot: {self.asked}"]
         self.pending_question = self.asked = None
         situation = replace(situation, message=text, history=history, graph=self.graph)
-        cls = self._call(RequestKind.CLASSIFY, situation)
+        cls = self._call(RequestKind.CLASSIFY, situation, calls)
         assert isinstance(cls, Classification)
         if cls.query_type == 0:
             question = cls.question or "Could you say that another way?"
@@ -207,7 +219,8 @@ class Coordinator:
                              "instruction again, in other words?", "question", query_type=0)
             self.pending_question, self.asked = text, question
             return Reply(question, "question", query_type=0, awaiting=True)
-        answer = self._call(RequestKind.REVISE, replace(situation, query_type=cls.query_type))
+        answer = self._call(RequestKind.REVISE, replace(situation, query_type=cls.query_type),
+                            calls)
         assert isinstance(answer, RevisionAnswer)
         try:
             changes = self.apply(list(answer.revisions))
@@ -225,15 +238,16 @@ class Coordinator:
         """
         if situation.graph is None:
             situation = replace(situation, graph=self.graph)
-        answer = self._call(RequestKind.SUGGEST, situation)
+        calls: list[CallRecord] = []
+        answer = self._call(RequestKind.SUGGEST, situation, calls)
         assert isinstance(answer, SuggestionAnswer)
         text = " ".join(t for t in (answer.coordinator_suggestion,
                                     answer.preference_suggestion) if t)
         if not answer.revisions:
-            return Reply(text, "suggestion") if text else None
+            return Reply(text, "suggestion", calls=calls) if text else None
         self.pending_suggestion = answer
         return Reply(text + " Shall we do that?", "suggestion", awaiting=True,
-                     revisions=list(answer.revisions))
+                     revisions=list(answer.revisions), calls=calls)
 
     def _accept(self, suggestion: SuggestionAnswer) -> Reply:
         try:

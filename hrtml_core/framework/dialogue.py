@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 from hrtml_core.framework.coordinator import Reply
 from hrtml_core.framework.humans import RobotMessage
 from hrtml_core.graph.subtask import Status
+from hrtml_core.reasoning.caller import who_answered
 from hrtml_core.text import clean_message
 
 if TYPE_CHECKING:
@@ -27,8 +28,10 @@ MAX_MESSAGE_CHARS = 500
 class Dialogue:
     """Chat in both directions; mixed into `Session`."""
 
-    def _say(self: Session, kind: str, text: str, awaiting: bool = False) -> None:
-        msg = RobotMessage(tick=self.state.timestep, kind=kind, text=text, awaiting=awaiting)
+    def _say(self: Session, kind: str, text: str, awaiting: bool = False,
+             answered_by: str = "") -> None:
+        msg = RobotMessage(tick=self.state.timestep, kind=kind, text=text, awaiting=awaiting,
+                           answered_by=answered_by)
         self.robot_messages += 1
         self.estimates.robot_spoke(self.state.timestep)
         self.dialogue.append(msg)
@@ -38,7 +41,7 @@ class Dialogue:
     def _reply(self: Session, reply: Reply | None) -> None:
         if reply is None:
             return
-        self._say(reply.kind, reply.text, reply.awaiting)
+        self._say(reply.kind, reply.text, reply.awaiting, who_answered(reply.calls))
         self.conversation_open = reply.awaiting
         if reply.changes:
             self._log.revisions.append((reply.kind, reply.query_type, reply.changes))
@@ -65,7 +68,7 @@ class Dialogue:
             # The game pauses while the robot thinks; the reply comes on a later tick.
             self.conversation_open = True
             self.runner.submit("chat", lambda: self.coordinator.on_message(text, situation),
-                               self._reply, self.state.timestep)
+                               self._reply, self.state.timestep, kind="classify_message")
             return None
         reply = self.coordinator.on_message(text, situation)
         self._reply(reply)

@@ -29,6 +29,9 @@ class RobotMessage:
     kind: str
     text: str
     awaiting: bool = False
+    answered_by: str = ""
+    """Who produced it (`hrtml_core.reasoning.caller.who_answered`: the backend, or the
+    rules fallback in its place); empty when no call was made (an acknowledgement)."""
 
 
 @dataclass

@@ -51,7 +51,7 @@ from hrtml_core.kitchen.state import EventKind, KitchenState
 from hrtml_core.planning.costs import cost_table
 from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.reasoning.backend import ReasoningBackend
-from hrtml_core.reasoning.caller import CallRecord, CallResult, Reasoner
+from hrtml_core.reasoning.caller import CallRecord, CallResult, Reasoner, who_answered
 from hrtml_core.reasoning.requests import RequestKind, Situation
 from hrtml_core.reasoning.select import renderer_for, resolve_backend
 
@@ -116,6 +116,8 @@ class Session(Dialogue):
         self._new_human_assignment = False
         self._wait_polls = 0
         self._started_at = time.perf_counter()
+        self._instruction_by = ""
+        """Who answered the assignment behind the current instruction."""
 
     # ------------------------------------------------------------- set-up --
     def start(self) -> None:
@@ -227,7 +229,7 @@ class Session(Dialogue):
         self.last_suggestion_tick = self.state.timestep
         situation = self._snapshot(self._situation())
         self.runner.submit("suggest", lambda: self.coordinator.suggest(situation),
-                           self._reply, self.state.timestep)
+                           self._reply, self.state.timestep, kind=RequestKind.SUGGEST.value)
         return self.conversation_open
 
     def _assign_free_chefs(self, graph: SubtaskGraph) -> None:
@@ -240,7 +242,7 @@ class Session(Dialogue):
         request = self.reasoner.prepare(RequestKind.ASSIGN, situation)
         self.runner.submit("assign", lambda: self.reasoner.run(request),
                            lambda result: self._on_assignment(result, situation),
-                           self.state.timestep)
+                           self.state.timestep, kind=RequestKind.ASSIGN.value)
 
     def _on_assignment(self, result: CallResult, asked: Situation) -> None:
         graph = self.coordinator.graph
@@ -257,6 +259,7 @@ class Session(Dialogue):
         if a.human is not None:
             self.suggested = a.human
             self.instruction = a.instruction or None
+            self._instruction_by = who_answered([a.record]) if a.record is not None else ""
             self._new_human_assignment = True
             self._log.assignments.append(("human", a.human, a.instruction))
 
@@ -267,7 +270,7 @@ class Session(Dialogue):
             self.shown_instruction = None  # done, or taken back
         if self.instruction and self.mode.shows_instruction(self.mode_view()) and \
                 self.instruction != self.shown_instruction:
-            self._say("instruction", self.instruction)
+            self._say("instruction", self.instruction, answered_by=self._instruction_by)
             self.shown_instruction = self.instruction
             self._shown_for = self.suggested.id if self.suggested is not None else None
         self._new_human_assignment = False
@@ -319,7 +322,7 @@ class Session(Dialogue):
                 judgement.situation))
             self.runner.submit("judge", lambda request=request: self.reasoner.run(request),
                                lambda result, j=judgement: self.manager.compare(j, result),
-                               self.state.timestep)
+                               self.state.timestep, kind=RequestKind.JUDGE.value)
 
     def _plan_ahead(self) -> None:
         """Once this soup cooks, plan the next one (a GENERATE_GRAPH call beside the loop)."""
@@ -337,7 +340,7 @@ class Session(Dialogue):
                 self._log.revisions.append(("next soup planned ahead", None, []))
 
         self.runner.submit("lookahead", lambda: self.reasoner.run(request), done,
-                           self.state.timestep)
+                           self.state.timestep, kind=RequestKind.GENERATE_GRAPH.value)
 
     def _next_order(self, graph: SubtaskGraph) -> None:
         """A soup was served: the graph moves on to the next order."""
@@ -351,12 +354,32 @@ class Session(Dialogue):
         self._log.revisions.append(("next order", None, [f"{len(new)} subtasks"]))
 
     def _hand_log_to_sink(self, tick: int, actions: dict[str, str], result: StepResult) -> None:
+        if self.done:  # the last tick: it carries every call the trial will never apply
+            self._close_calls()
         collected, self._log = self._log, TickLog()
         if self.sink is None or self.trial_id is None:
             return
         self.sink.record_tick(self.trial_id, collected.record(
             tick=tick, actions=actions, reward=result.reward, score=self.score,
             events=result.events, graph=self.coordinator.graph))
+
+    def _close_calls(self) -> None:
+        """Stop the call runner and note each call it sent whose answer the trial will
+        never apply (``late``: answered or due after the last tick; ``cancelled``: still
+        running), so every call sent is recorded and its fallback counted."""
+        for record in self.runner.close(self.state.timestep):
+            self._note_call(record)
+
+    def _write_leftovers(self) -> None:
+        """A trial that ended before its last tick (aborted, abandoned) writes the calls
+        and messages of the tick it stopped in as one closing row, where nobody moved."""
+        leftover, self._log = self._log, TickLog()
+        if self.sink is None or self.trial_id is None or not (leftover.calls or
+                                                              leftover.messages):
+            return
+        self.sink.record_tick(self.trial_id, leftover.record(
+            tick=self.state.timestep, actions={"robot": "stay", "human": "stay"}, reward=0,
+            score=self.score, events=[], graph=self.coordinator.graph))
 
     # ---------------------------------------------------------------- run --
     def run(self) -> TrialSummary:
@@ -382,11 +405,13 @@ class Session(Dialogue):
         return self.finish("finished")
 
     def finish(self, status: str = "finished") -> TrialSummary:
-        """End the trial (finished, aborted, crashed, abandoned) and close its calls."""
-        self.runner.close()
+        """End the trial (finished, aborted, crashed, abandoned) and close its calls: each
+        call sent but never applied is recorded (late, cancelled) with the last tick."""
+        self._close_calls()
         self.reasoner.close()
         if self.sink is not None and self.trial_id is not None:
             try:
+                self._write_leftovers()
                 self.sink.finish_trial(self.trial_id, self.score, self.soups, status=status)
             except HrtmlError as exc:
                 log.warning("trial %s could not be closed as %s: %s", self.trial_id, status,

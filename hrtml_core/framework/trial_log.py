@@ -12,6 +12,7 @@ from typing import Any
 
 from hrtml_core.framework.feedback import ModeSwitch
 from hrtml_core.framework.records import (
+    UNAPPLIED,
     AssignmentRow,
     CallRow,
     EventRow,
@@ -53,12 +54,17 @@ class TickLog:
             revisions=[RevisionRow(reason=r, query_type=None if q is None else str(q),
                                    graph=graph_json, changes=ch)
                        for r, q, ch in self.revisions],
-            calls=[CallRow(kind=c.kind, backend=c.backend, latency_ms=c.latency_ms,
-                           tokens_in=c.tokens_in, tokens_out=c.tokens_out,
-                           outcome="fallback" if c.fallback else c.outcome,
-                           fallback=c.fallback, attempts=c.attempts, error=c.error or None,
-                           request_json=c.request_json, response_json=c.response_json)
-                   for c in self.calls],
+            calls=[call_row(c) for c in self.calls],
             mode_switches=[ModeSwitchRow(from_mode=s.from_mode, to_mode=s.to_mode,
                                          reason=s.reason) for s in self.switches],
         )
+
+
+def call_row(c: CallRecord) -> CallRow:
+    """A call as stored: ``fallback`` as its outcome when the rules answered, unless the
+    answer was never applied (late, cancelled), which says more."""
+    outcome = c.outcome if c.outcome in UNAPPLIED or not c.fallback else "fallback"
+    return CallRow(kind=c.kind, backend=c.backend, latency_ms=c.latency_ms,
+                   tokens_in=c.tokens_in, tokens_out=c.tokens_out, outcome=outcome,
+                   fallback=c.fallback, attempts=c.attempts, error=c.error or None,
+                   request_json=c.request_json, response_json=c.response_json)

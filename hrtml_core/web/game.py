@@ -48,6 +48,9 @@ class GameSettings(BaseModel):
     seed: int = 0
     judge: bool = False
     """Also have the backend judge subtask status (logged against the events)."""
+    show_sources: bool = True
+    """Say under each robot message who answered it (the backend, or the rules fallback
+    in its place): `hrtml play` does; a study hides it from participants."""
     db: str | None = None
     tags: dict[str, Any] = Field(default_factory=dict)
     """Kept in the trial's `TrialInfo.extra` (e.g. which study step it is)."""
@@ -56,8 +59,9 @@ class GameSettings(BaseModel):
 class BrowserHuman:
     """A `HumanSource` fed by a browser tab: keys queue up, one action per tick."""
 
-    def __init__(self, emit: Emit) -> None:
+    def __init__(self, emit: Emit, show_sources: bool = True) -> None:
         self.emit = emit
+        self.show_sources = show_sources
         self._keys: deque[str] = deque(maxlen=KEY_QUEUE)
         self._lock = threading.Lock()
 
@@ -77,8 +81,11 @@ class BrowserHuman:
         return []  # chat reaches the session through Game, on the loop's thread
 
     def hear(self, message: RobotMessage) -> None:
-        self.emit({"type": "message", "sender": "robot", "kind": message.kind,
-                   "text": message.text, "awaiting": message.awaiting, "tick": message.tick})
+        frame = {"type": "message", "sender": "robot", "kind": message.kind,
+                 "text": message.text, "awaiting": message.awaiting, "tick": message.tick}
+        if self.show_sources and message.answered_by:
+            frame["answered_by"] = message.answered_by
+        self.emit(frame)
 
 
 def _signature(graph: Any, full: bool = False) -> tuple | None:
@@ -166,7 +173,7 @@ class Game:
         self.settings = settings
         self.pm = pm
         self.emit = emit
-        self.human = BrowserHuman(emit)
+        self.human = BrowserHuman(emit, show_sources=settings.show_sources)
         self.inbox: queue.Queue[Any] = queue.Queue(maxsize=1024)
         self.store = store
         self.session: Any = None

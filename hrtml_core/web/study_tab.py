@@ -131,6 +131,7 @@ class StudyTab:
                                 llm=self.llm, seconds=step.seconds,
                                 participant=self.participant,
                                 seed=participant_seed(self.participant) % 10_000,
+                                show_sources=False,  # participants judge the robot unlabelled
                                 tags={"study_step": step.id, "study": self.protocol.name})
         self.game = Game(settings, self.emit, self.pm, store=store)
         try:

@@ -67,9 +67,11 @@ class RoutedBackend(Backend):
         return answer, True
 
     def complete(self, request: Request) -> Completion:
+        request.asking = self.rules.name
         rules, sure = self.route(request)
         if rules is not None and sure:
             return self._answered(rules, self.rules.name, "rules")
+        request.asking = self.model.name  # a timeout from here on is the model's
         completion = self.model.complete(request)
         unsure = completion.confidence is not None and completion.confidence < self.min_confidence
         if rules is not None and request.kind == RequestKind.CLASSIFY and unsure:

@@ -46,6 +46,12 @@ export function addMessage(msg, answer) {
   const kind = document.createElement("span"); kind.className = "kind";
   kind.textContent = msg.sender === "human" ? "you" : (msg.kind || msg.type);
   div.append(kind, document.createTextNode(msg.text));  // text, never HTML
+  if (msg.answered_by) {  // who answered: the backend, or the rules fallback instead
+    const via = document.createElement("div"); via.className = "via";
+    if (msg.answered_by.includes("fallback")) via.classList.add("fallback");
+    via.textContent = `answered by ${msg.answered_by}`;
+    div.append(via);
+  }
   if (msg.awaiting && answer) {
     const yn = document.createElement("div"); yn.className = "yesno";
     for (const v of ["yes", "no"]) {
