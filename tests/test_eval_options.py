@@ -39,3 +39,99 @@ def test_bad_eval_options_are_one_line_before_any_trial(tmp_path: Path, args, sa
 def test_report_with_an_empty_out_is_refused(tmp_path: Path) -> None:
     result = runner.invoke(make_app(), ["report", str(tmp_path / "none.db"), "--out", ""])
     assert result.exit_code == 2 and result.output.startswith("error: --out is empty")
+
+
+# ------------------------------------------------------ a read-only store ----
+
+def _as_someone_else() -> list[str]:
+    """A command prefix that drops root (file permissions do not stop root)."""
+    import os
+    import shutil
+
+    if os.geteuid() != 0:
+        return []
+    if shutil.which("setpriv") is None:
+        pytest.skip("running as root without setpriv: cannot drop to a user permissions bind")
+    return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+
+
+@pytest.mark.parametrize("what", ["file", "folder"])
+def test_a_read_only_store_is_one_error_before_any_trial(tmp_path: Path, what: str) -> None:
+    import os
+    import shutil
+    import subprocess
+    import sys
+    import tempfile
+
+    from hrtml_core.store import Store
+
+    folder = Path(tempfile.mkdtemp(prefix="hrtml-ro-", dir="/tmp"))  # others may enter
+    db = folder / "eval.db"
+    Store(db).close()
+    os.chmod(db, 0o444 if what == "file" else 0o666)
+    os.chmod(folder, 0o555 if what == "folder" else 0o777)
+    try:
+        result = subprocess.run(
+            [*_as_someone_else(), sys.executable, "-m", "hrtml_core.cli", "eval", "--db",
+             str(db), "--layouts", "easy", "--modes", "passive", "--participants", "2",
+             "--seconds", "5", "--quiet"],
+            capture_output=True, text=True, timeout=120, check=False)
+    finally:
+        os.chmod(folder, 0o755)
+        shutil.rmtree(folder)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: --db {db}"), lines
+    assert ("read-only" if what == "file" else "cannot write in the folder") in lines[0]
+
+
+# ---------------------------------------------- the same errors in llm check ----
+
+@pytest.mark.parametrize("spec", ["openai/gpt-4o", "openai/", "/", "litellm:", "rules:arg",
+                                  "no-such-backend", " "])
+def test_llm_check_gives_the_error_eval_gives(tmp_path: Path, monkeypatch, spec: str) -> None:
+    for name in ("OPENAI_API_KEY", "HRTML_LLM_BASE_URL", "HRTML_LLM"):
+        monkeypatch.delenv(name, raising=False)
+    checked = runner.invoke(make_app(), ["llm", "check", "--llm", spec])
+    evaluated = runner.invoke(make_app(), ["eval", "--llm", spec, "--db",
+                                           str(tmp_path / "x.db"), "--quiet"])
+    assert checked.exit_code == evaluated.exit_code == 2, (checked.output, evaluated.output)
+    assert checked.output.startswith("error: ") and len(checked.output.splitlines()) == 1
+    assert checked.output == evaluated.output
+
+
+def test_local_models_run_one_worker_unless_told(monkeypatch) -> None:
+    from hrtml_core.cli.eval import _one_model_per_worker
+    from hrtml_core.plugins import get_plugin_manager
+
+    pm = get_plugin_manager()
+    assert _one_model_per_worker("local", pm) and _one_model_per_worker("local+rules", pm)
+    assert not _one_model_per_worker("rules", pm)
+    assert not _one_model_per_worker("openai/gpt-4o", pm)
+    shown = runner.invoke(make_app(), ["eval", "--help"], env={"COLUMNS": "300"}).output
+    help_text = " ".join(shown.replace("│", " ").split())
+    assert "but 1 for --llm local and local+rules" in help_text
+
+
+# ------------------------------------------------------- hrtml calibrate ----
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["--budget", "0"], "--budget must be 1 to"),
+    (["--budget", "99999999999999999999"], "--budget must be 1 to"),
+    (["--participants", "0"], "--participants must be 1 to"),
+    (["--validate-participants", "0"], "--validate-participants must be 1 to"),
+    (["--workers", "0"], "--workers must be 1 to"),
+    (["--seconds", "nan"], "--seconds must be a number above 0"),
+    (["--seconds", "1e-9"], "shorter than one tick"),
+    (["--llm", ""], "--llm is empty"),
+    (["--llm", "rules:arg"], "rules takes no argument"),
+    (["--out", ""], "is a folder"),
+    (["--knobs", "no.such"], "no.such"),
+])
+def test_bad_calibrate_options_are_one_line_like_eval(tmp_path: Path, args, says) -> None:
+    out = tmp_path / "fitted.json"
+    result = runner.invoke(make_app(), ["calibrate", "--quiet", "--out", str(out), *args])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert lines == [lines[0]] and lines[0].startswith("error: ") and says in lines[0], lines
+    assert not out.exists()

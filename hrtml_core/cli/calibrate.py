@@ -17,6 +17,25 @@ from typing import Annotated
 import typer
 
 from hrtml_core.cli.common import fail, plugin_manager
+from hrtml_core.cli.eval import MAX_PARTICIPANTS, _too_short
+from hrtml_core.cli.eval import _bad_option as bad_eval_option
+
+MAX_BUDGET = 10_000
+
+
+def _bad_option(out: Path, budget: int, participants: int, validate_participants: int,
+                seconds: float | None, workers: int | None, llm: str) -> str | None:
+    """What is wrong with the options, in one line (None: nothing), as `hrtml eval` says
+    it (the same bounds for the options both have), before any evaluation starts."""
+    if not str(out).strip() or out.is_dir():  # Path("") is "."
+        return f"--out {str(out).strip() or repr('')} is a folder: give a file for the " \
+               "fitted population"
+    if not 1 <= budget <= MAX_BUDGET:
+        return f"--budget must be 1 to {MAX_BUDGET}, not {budget}"
+    if not 1 <= validate_participants <= MAX_PARTICIPANTS:
+        return (f"--validate-participants must be 1 to {MAX_PARTICIPANTS}, "
+                f"not {validate_participants}")
+    return bad_eval_option(participants, seconds, workers, llm, None)
 
 
 def calibrate_command(
@@ -28,14 +47,14 @@ def calibrate_command(
         "--start", help="Population file to start from. (default: the model's own)")] = None,
     humans: Annotated[str, typer.Option("--humans", help="The human model.")] = "sim",
     budget: Annotated[int, typer.Option(
-        "--budget", min=1, help="Evaluations of the whole design the fit may spend.")] = 40,
+        "--budget", help="Evaluations of the whole design the fit may spend.")] = 40,
     participants: Annotated[int, typer.Option(
-        "--participants", min=1, help="Simulated participants per evaluation.")] = 32,
+        "--participants", help="Simulated participants per evaluation.")] = 32,
     seed: Annotated[int, typer.Option("--seed", help="The seed the fit uses.")] = 0,
     validate_seed: Annotated[int, typer.Option(
         "--validate-seed", help="A seed the fit never sees, to check the result on.")] = 1,
     validate_participants: Annotated[int, typer.Option(
-        "--validate-participants", min=1, help="Participants on the validation seed "
+        "--validate-participants", help="Participants on the validation seed "
         "(the study had 16).")] = 16,
     llm: Annotated[str, typer.Option(
         "--llm", help="The robot's reasoning backend, as in the study.")] = "degraded:rules",
@@ -44,7 +63,8 @@ def calibrate_command(
         "(default: skill, knowledge, trust, pace, reading, initiative, learning).")] = None,
     seconds: Annotated[float | None, typer.Option(
         "--seconds", help="Trial length. (default: the layouts' own, 60 s)")] = None,
-    workers: Annotated[int | None, typer.Option("--workers", min=1)] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", help="Worker processes. (default: the number of CPUs)")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q")] = False,
 ) -> None:
     """Fit the population's parameter distributions to the study's published figures."""
@@ -58,9 +78,16 @@ def calibrate_command(
     )
     from hrtml_core.evaluation.run import default_workers
 
+    problem = _bad_option(out, budget, participants, validate_participants, seconds,
+                          workers, llm)
+    if problem:
+        raise fail(problem)
     pm = plugin_manager(ctx)
     targets = cal.load_targets()
     try:
+        short = _too_short(seconds, list(targets.layouts))
+        if short:
+            raise fail(short)
         check_names(targets.layouts, cal.AGENTS, humans, llm, "greedy-dfs", pm=pm)
         factory = pm.registry("human_model").get(humans)
         source = start or getattr(factory, "population_file", None)

@@ -83,8 +83,9 @@ def eval_command(
     seed: Annotated[int, typer.Option(
         "--seed", help="Seeds the population, the trial orders and the trials.")] = 0,
     workers: Annotated[int | None, typer.Option(
-        "--workers", help="Worker processes; 1 runs in this process. "
-        f"(default: the number of CPUs; at most {MAX_WORKERS})")] = None,
+        "--workers", help="Worker processes; 1 runs in this process. (default: the "
+        f"number of CPUs, but 1 for --llm local and local+rules, whose every worker runs "
+        f"its own llama.cpp; at most {MAX_WORKERS})")] = None,
     db: Annotated[Path, typer.Option(
         "--db", help="The SQLite store; rerun with the same one to resume.")]
     = Path("hrtml-eval.db"),
@@ -103,6 +104,7 @@ def eval_command(
     from hrtml_core import evaluation as ev
     from hrtml_core.errors import HrtmlError
     from hrtml_core.store.queries import simulated_names
+    from hrtml_core.text import printable
 
     problem = _bad_option(participants, seconds, workers, llm, layouts)
     if problem:
@@ -124,7 +126,14 @@ def eval_command(
             choice = choose(llm, pm)
             typer.echo(f"backend: {choice.describe()}", err=True)
             llm = choice.name if choice.arg is None else f"{choice.name}:{choice.arg}"
+        read_only = _read_only(db)
+        if read_only:
+            raise fail(read_only)
         _check_backend(llm, pm)
+        if workers is None and _one_model_per_worker(llm, pm):
+            workers = 1
+            typer.echo(f"workers: 1 (--llm {printable(llm)} runs its own model in each "
+                       "worker; give --workers to run more)", err=True)
         people = ev.participants(participants, humans, seed, pm=pm, population=population)
         plan = ev.plan_trials(layout_names, mode_names, people, seed=seed, seconds=seconds,
                               backend=llm, planner=planner)
@@ -150,6 +159,38 @@ def eval_command(
                    err=True)
     if run.failed:
         raise typer.Exit(1)
+
+
+LOCAL_MODEL_BACKENDS = frozenset({"local", "local+rules"})
+"""Backends that run a model in the worker's own process (llama.cpp): one worker by
+default, since each would load its own copy and compete for the same cores."""
+
+
+def _one_model_per_worker(llm: str, pm: Any) -> bool:
+    from hrtml_core.reasoning.select import choose
+
+    return choose(llm, pm).name in LOCAL_MODEL_BACKENDS
+
+
+def _read_only(db: Path) -> str | None:
+    """Why the store cannot be written (None: it can), said once before any trial: the
+    file, or the folder its journal files (and a new store) go in, is not writable."""
+    import os
+
+    if str(db) == ":memory:":
+        return None
+    folder = db.parent if str(db.parent) else Path(".")
+    try:
+        if db.exists() and not db.is_file():
+            return f"--db {db}: not a file"
+        if db.exists() and not os.access(db, os.W_OK):
+            return f"--db {db}: the store is read-only (no write permission on the file)"
+        if folder.is_dir() and not os.access(folder, os.W_OK | os.X_OK):
+            return (f"--db {db}: cannot write in the folder {folder} (the store and its "
+                    "journal files need it); choose another --db")
+    except OSError as error:  # a folder on the way that may not be entered
+        return f"--db {db}: cannot reach it ({error.strerror or error})"
+    return None
 
 
 def _check_backend(llm: str, pm: Any) -> None:
@@ -209,6 +250,16 @@ def _share_text(row: dict[str, Any]) -> str:
     return ", ".join(f"{k} {v:.0%}" for k, v in share.items())
 
 
+def _shown(text: object) -> str:
+    """A name from a file or an option, fit for a rich table: no terminal escapes or
+    control characters (`printable`), and no rich markup (``[red]`` is printed as is)."""
+    from rich.markup import escape
+
+    from hrtml_core.text import printable
+
+    return escape(printable(text))
+
+
 def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
     """One table per layout, one row per mode (and human model, if several).
 
@@ -223,8 +274,8 @@ def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
     console = Console()
     several = len({r["human"] for r in rows}) > 1
     for layout in dict.fromkeys(r["layout"] for r in rows):
-        table = Table(title=f"{layout}: simulated humans ({humans}), means per trial",
-                      title_justify="left")
+        table = Table(title=f"{_shown(layout)}: simulated humans ({_shown(humans)}), "
+                      "means per trial", title_justify="left")
         columns = ["mode"] + (["human"] if several else []) + [
             "n", "score", "sd", "soups", "msgs", "reading", "fallbacks"]
         for name in columns:
@@ -232,7 +283,8 @@ def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
                              no_wrap=True)
         mine = [r for r in rows if r["layout"] == layout]
         for r in mine:
-            table.add_row(r["mode"], *([r["human"]] if several else []), str(r["trials"]),
+            table.add_row(_shown(r["mode"]), *([_shown(r["human"])] if several else []),
+                          str(r["trials"]),
                           fmt(r["score_mean"]), fmt(r["score_sd"]), fmt(r["soups_mean"], 2),
                           fmt(r["robot_messages_mean"]), fmt(r["reading_ticks_mean"]),
                           fmt(r["fallbacks_mean"], 2))
@@ -240,7 +292,8 @@ def _print_tables(rows: list[dict[str, Any]], humans: str) -> None:
         for r in mine:
             if _share_text(r):
                 who = f" ({r['human']})" if several else ""
-                console.print(f"  {r['mode']}{who} spent its ticks in: {_share_text(r)}")
+                console.print(_shown(f"  {r['mode']}{who} spent its ticks in: "
+                                     f"{_share_text(r)}"))
     console.print("[dim]msgs: robot messages; reading: ticks the simulated human lost reading "
                   "them; fallbacks: backend answers replaced by the rules backend.[/dim]")
 
@@ -255,15 +308,16 @@ def _print_paired(rows: list[dict[str, Any]], llm: str) -> None:
     from hrtml_core.report import fmt
 
     several = len({r["human"] for r in rows}) > 1
-    table = Table(title=f"adaptive - best fixed mode, paired by participant (--llm {llm})",
-                  title_justify="left")
+    table = Table(title=_shown(f"adaptive - best fixed mode, paired by participant "
+                               f"(--llm {llm})"), title_justify="left")
     for name in ["layout"] + (["human"] if several else []) + [
             "best fixed", "n", "adaptive", "best", "diff", "95% CI"]:
         table.add_column(name, justify="left" if name in ("layout", "human", "best fixed")
                          else "right", no_wrap=True)
     for r in rows:
         ci = "" if r["ci_low"] is None else f"[{fmt(r['ci_low'])}, {fmt(r['ci_high'])}]"
-        table.add_row(r["layout"], *([r["human"]] if several else []), r["best_fixed"],
+        table.add_row(_shown(r["layout"]), *([_shown(r["human"])] if several else []),
+                      _shown(r["best_fixed"]),
                       str(r["pairs"]), fmt(r["mode_mean"]), fmt(r["best_mean"]),
                       fmt(r["diff_mean"]), ci)
     Console().print(table)
