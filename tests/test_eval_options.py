@@ -135,3 +135,19 @@ def test_bad_calibrate_options_are_one_line_like_eval(tmp_path: Path, args, says
     lines = [line for line in result.output.splitlines() if line.strip()]
     assert lines == [lines[0]] and lines[0].startswith("error: ") and says in lines[0], lines
     assert not out.exists()
+
+
+def test_layout_names_in_evals_tables_are_printed_as_plain_text(tmp_path: Path) -> None:
+    """A layout file's name reaches the terminal without its escapes, and rich markup in
+    it is shown, not obeyed."""
+    example = Path(__file__).resolve().parents[1] / "examples" / "my.layout"
+    name = "\x1b]0;pwned\x07[bold red]k\x1b[2J"
+    path = tmp_path / f"{name}.layout"
+    path.write_text(example.read_text())
+    result = runner.invoke(make_app(), [
+        "eval", "--layouts", str(path), "--modes", "passive", "--participants", "1",
+        "--seconds", "5", "--workers", "1", "--db", str(tmp_path / "e.db"), "--quiet"],
+        env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    assert "\x1b" not in result.stdout and "\x07" not in result.stdout
+    assert "[bold red]k" in result.stdout  # the markup is printed as the name's text
