@@ -57,6 +57,8 @@ class Report:
     trials: int = 0
     study: list[str] = field(default_factory=list)
     """README lines of the study figures (preferences, ratings, their relation)."""
+    timeline: str = ""
+    """Which trials the adaptive timeline shows and how they were chosen."""
 
 
 def colour(mode: str) -> str:
@@ -109,6 +111,13 @@ def _label(mode: str) -> str:
     return f"{mode}\n({PAPER_NAMES[mode]})" if mode in PAPER_NAMES else mode
 
 
+def no_data(ax: Any) -> None:
+    """A panel with nothing to draw says so, instead of showing an empty axis."""
+    ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center",
+            fontsize=11, color="#777777")
+    ax.set_yticks([])
+
+
 def _box_figure(plt: Any, metrics: Sequence[TrialMetrics], value: Any, ylabel: str,
                 title: str, subtitle: str, path: Path) -> None:
     """One panel per layout, one box per mode (fixed order and colours), trials as dots."""
@@ -133,12 +142,16 @@ def _box_figure(plt: Any, metrics: Sequence[TrialMetrics], value: Any, ylabel: s
                 # Deterministic jitter so the dots of equal values stay visible.
                 xs = [i + ((k % 7) - 3) * 0.05 for k in range(len(d))]
                 ax.scatter(xs, d, s=9, color="black", alpha=0.5, zorder=3)
-        if all(v >= 0 for d in shown for v in d):
-            ax.set_ylim(bottom=0)  # counts and scores: the zero line keeps sizes honest
+        else:
+            no_data(ax)
+        values = [v for d in shown for v in d]
+        if values and all(v >= 0 for v in values):
+            # counts and scores: the zero line keeps sizes honest (all zero: still a scale)
+            ax.set_ylim(bottom=0, top=None if max(values) > 0 else 1)
         ax.set_xticks(range(1, len(modes) + 1), [_label(m) for m in modes], fontsize=8)
         ax.set_title(layout)
+        ax.set_ylabel(ylabel)  # every panel: they are read one at a time
         ax.grid(axis="y", alpha=0.3)
-    axes[0][0].set_ylabel(ylabel)
     fig.suptitle(f"{title}\n{subtitle}", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -146,8 +159,9 @@ def _box_figure(plt: Any, metrics: Sequence[TrialMetrics], value: Any, ylabel: s
 
 
 def _timeline_figure(plt: Any, metrics: Sequence[TrialMetrics], subtitle: str,
-                     path: Path) -> int:
-    """Sub-mode over time for a few trials that switched mode; returns how many it drew."""
+                     path: Path) -> str:
+    """Sub-mode over time for a few trials that switched mode; returns the caption that
+    says which trials these are and how they were chosen ("" when none switched)."""
     switched = [m for m in metrics if m.switches > 0]
     # The trials that changed mode most first, a few from each layout.
     switched.sort(key=lambda m: (-len(m.timeline), m.mode != "adaptive", m.id))
@@ -157,8 +171,10 @@ def _timeline_figure(plt: Any, metrics: Sequence[TrialMetrics], subtitle: str,
         chosen += [m for m in switched if m.layout == layout][:per_layout]
     chosen = chosen[:TIMELINE_TRIALS]
     if not chosen:
-        return 0
-    fig, ax = plt.subplots(figsize=(10, 0.55 * len(chosen) + 1.8))
+        return ""
+    caption = (f"{len(chosen)} of the {len(switched)} trials that switched mode: those that "
+               f"switched most, up to {per_layout} per layout")
+    fig, ax = plt.subplots(figsize=(10, 0.55 * len(chosen) + 2.2))
     seconds = all(m.tick_seconds for m in chosen)
     seen: dict[str, Any] = {}
     for row, m in enumerate(chosen):
@@ -174,12 +190,13 @@ def _timeline_figure(plt: Any, metrics: Sequence[TrialMetrics], subtitle: str,
     ax.set_xlabel("seconds of game time" if seconds else "tick")
     ax.legend([seen[k] for k in sorted(seen, key=mode_rank)], sorted(seen, key=mode_rank),
               loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False)
-    fig.suptitle(f"Mode in force over each trial (from mode_switches)\n{subtitle}",
+    ax.set_ylabel("trial")
+    fig.suptitle(f"Mode in force over each trial (from mode_switches)\n{caption}\n{subtitle}",
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    return len(chosen)
+    return caption
 
 
 _FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
@@ -254,8 +271,8 @@ def _write_report(path: str, out: str | Path | None, simulated: frozenset[str] |
         report.notes.append("no reading time recorded (only simulated humans report it): "
                             "reading_time.png not written")
     timeline = out_dir / "adaptive_timeline.png"
-    drawn = _timeline_figure(plt, metrics, subtitle, timeline)
-    if drawn:
+    report.timeline = _timeline_figure(plt, metrics, subtitle, timeline)
+    if report.timeline:
         report.files.append(timeline)
     else:
         report.notes.append("no trial switched feedback mode (mode_switches is empty): "
@@ -283,7 +300,7 @@ def _readme(db: str, metrics: Sequence[TrialMetrics], report: Report) -> str:
         "scores.png": "score per trial, one panel per layout, one box per feedback mode",
         "messages.png": "robot messages per trial by mode",
         "reading_time.png": "ticks the simulated human lost reading the robot, by mode",
-        "adaptive_timeline.png": "the mode in force over time in a few trials that switched",
+        "adaptive_timeline.png": f"the mode in force over time in {report.timeline}",
         "trials.csv": "one row per trial: " + ", ".join(CSV_COLUMNS),
         "README.txt": "this file",
     }

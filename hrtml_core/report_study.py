@@ -15,6 +15,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from hrtml_core.report import no_data
+
 RATINGS: tuple[str, ...] = ("satisfaction", "engagement", "trust", "intelligence")
 PREFERRED = "preferred:"
 
@@ -163,6 +165,7 @@ def _ratings_figure(plt: Any, rated: list[Any], ratings: dict[tuple[int, str], f
     fig, axes = plt.subplots(1, len(RATINGS), figsize=(3.4 * len(RATINGS), 3.8), squeeze=False)
     width = 0.8 / len(modes)
     for ax, question in zip(axes[0], RATINGS, strict=True):
+        drawn = False
         for k, mode in enumerate(modes):
             xs, means, errors = [], [], []
             for i, layout in enumerate(layouts):
@@ -174,11 +177,14 @@ def _ratings_figure(plt: Any, rated: list[Any], ratings: dict[tuple[int, str], f
                     means.append(mean)
                     errors.append(se)
             ax.bar(xs, means, width, yerr=errors, capsize=3, color=colour(mode), label=mode)
+            drawn = drawn or bool(xs)
         ax.set_xticks(range(len(layouts)), layouts)
         ax.set_ylim(0, 7.5)
         ax.set_title(question)
+        ax.set_ylabel("rating (1-7), mean ± SE")  # every panel: they are read one at a time
         ax.grid(axis="y", alpha=0.3)
-    axes[0][0].set_ylabel("rating (1-7), mean ± SE")
+        if not drawn:
+            no_data(ax)
     axes[0][-1].legend(fontsize=7, frameon=False, loc="upper right")
     fig.suptitle(f"Ratings by feedback mode and layout: {len(rated)} trials, {who}",
                  fontsize=10)

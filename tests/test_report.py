@@ -154,3 +154,70 @@ def test_help_does_not_import_matplotlib():
                           text=True,
                           timeout=60)
     assert done.stdout.strip() == "False"
+
+
+class KeptFigures:
+    """pyplot, except that closed figures are kept for the test to look at."""
+
+    def __init__(self) -> None:
+        import matplotlib
+
+        matplotlib.use("Agg", force=True)
+        import matplotlib.pyplot as plt
+
+        self.plt = plt
+        self.figures: list = []
+
+    def __getattr__(self, name):
+        return getattr(self.plt, name)
+
+    def close(self, fig) -> None:
+        self.figures.append(fig)
+
+
+def _texts(ax) -> list[str]:
+    return [t.get_text() for t in ax.texts]
+
+
+def test_every_panel_has_a_y_label_and_an_empty_one_says_no_data(tmp_path, monkeypatch):
+    """Reading time exists for one layout only (people report none): that panel says "no
+    data"; every panel of a row has its y label; an all-zero panel keeps a scale."""
+    pytest.importorskip("matplotlib")
+    from hrtml_core import report
+    from hrtml_core.evaluation.metrics import trial_metrics
+
+    db = _people_db(tmp_path / "people.db")
+    with Store(db) as store:  # plus a simulated trial on another layout, with reading time
+        trial = store.start_trial(TrialInfo(
+            layout="easy", mode="passive", backend="rules", planner="greedy-dfs",
+            human="greedy", seed=1, seconds=5, ticks_planned=4))
+        for tick in range(4):
+            store.record_tick(trial, TickRecord(tick=tick, robot_action="stay",
+                                                human_action="stay"))
+        store.record_metrics(trial, {"reading_ticks": 3})
+        store.finish_trial(trial, 0, 0)
+    metrics = trial_metrics(str(db), simulated=frozenset({"greedy"}))
+    kept = KeptFigures()
+    report._box_figure(kept, metrics, lambda m: m.reading_ticks, "ticks lost reading",
+                       "t", "s", tmp_path / "r.png")
+    report._box_figure(kept, metrics, lambda m: m.score, "score", "t", "s",
+                       tmp_path / "s.png")
+    reading, scores = kept.figures
+    by_title = {ax.get_title(): ax for ax in reading.axes}
+    assert set(by_title) == {"easy", "medium"}
+    assert all(ax.get_ylabel() == "ticks lost reading" for ax in reading.axes)
+    assert _texts(by_title["medium"]) == ["no data"]  # people: no reading time
+    assert _texts(by_title["easy"]) == []
+    easy_scores = {ax.get_title(): ax for ax in scores.axes}["easy"]
+    assert easy_scores.get_ylim() == (0.0, 1.0)  # all zero: the box is on a visible scale
+    assert all(ax.get_ylabel() == "score" for ax in scores.axes)
+
+
+def test_the_timeline_says_how_its_trials_were_chosen(tmp_path):
+    pytest.importorskip("matplotlib")
+    db = _people_db(tmp_path / "people.db")
+    rep = write_report(db, tmp_path / "out")
+    assert rep.timeline.startswith("2 of the 2 trials that switched mode: those that "
+                                   "switched most")
+    readme = (tmp_path / "out" / "README.txt").read_text()
+    assert f"adaptive_timeline.png: the mode in force over time in {rep.timeline}" in readme
