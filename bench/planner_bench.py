@@ -122,7 +122,7 @@ def main(argv: list[str] | None = None) -> None:
     print(head)
     print("-" * len(head))
     for name, f in figs.items():
-        def pp(key: str) -> str:
+        def pp(key: str, f: dict = f) -> str:  # bound now, not when called
             return f"{f[key][0]:.1f}/{f[key][1]:.1f}"
         print(f"{name:<22}{f['free_cells']:>6}{f['positions']:>5}"
               f"{f['precompute_ms_median']:>10.2f}  {pp('cost_us'):>12}  {pp('astar_us'):>14}"

@@ -141,7 +141,7 @@ def test_cli_bad_layout_exits_2_with_one_line(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(GOOD.replace("O1 2X", "O1 2XX"))
     proc = subprocess.run([sys.executable, "-m", "hrtml_core.cli", "layouts", "show", str(bad)],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, check=False)  # exit 2 expected
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
@@ -150,5 +150,5 @@ def test_cli_bad_layout_exits_2_with_one_line(tmp_path):
 
 def test_cli_unknown_layout_lists_builtins():
     proc = subprocess.run([sys.executable, "-m", "hrtml_core.cli", "layouts", "show", "nope"],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, check=False)  # exit 2 expected
     assert proc.returncode == 2 and "no such layout" in proc.stderr and "easy" in proc.stderr

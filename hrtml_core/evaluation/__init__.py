@@ -44,7 +44,6 @@ from hrtml_core.evaluation.plan import (
 )
 from hrtml_core.evaluation.run import (
     MP_CONTEXT,
-    READING_ATTRIBUTES,
     STORE_COMMIT_EVERY,
     STORE_TIMEOUT,
     EvalRun,
@@ -60,7 +59,7 @@ from hrtml_core.evaluation.run import (
 __all__ = [
     "CSV_COLUMNS", "DEFAULT_HUMANS", "DEFAULT_LAYOUTS", "DEFAULT_MODES", "DEFAULT_PARTICIPANTS",
     "FIXED_MODES",
-    "INITIAL_MODE", "MODE_ORDER", "MP_CONTEXT", "READING_ATTRIBUTES", "READING_TICKS",
+    "INITIAL_MODE", "MODE_ORDER", "MP_CONTEXT", "READING_TICKS",
     "STORE_COMMIT_EVERY", "STORE_TIMEOUT", "EvalError", "EvalRun", "EvalSink", "Participant",
     "TrialMetrics", "TrialResult", "TrialSpec", "build_human", "check_names", "default_workers",
     "derive_seed", "layout_rank", "mode_rank", "paired_comparison", "participants",

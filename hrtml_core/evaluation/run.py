@@ -21,6 +21,7 @@ from typing import Any
 
 from hrtml_core.evaluation.metrics import INITIAL_MODE, READING_TICKS
 from hrtml_core.evaluation.plan import EvalError, TrialSpec
+from hrtml_core.framework.humans import ReadingHuman
 from hrtml_core.framework.records import TickRecord, TrialInfo
 from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.store.rows import MetricValue
@@ -113,17 +114,10 @@ class EvalSink:
         self.store.finish_trial(trial_id, score, soups, status=status)  # type: ignore[arg-type]
 
 
-READING_ATTRIBUTES = ("reading_ticks_spent", "lost_ticks")
-"""Where a human model reports the ticks it lost reading the robot (first one present)."""
-
-
 def reading_ticks_of(human: Any) -> int:
-    """Ticks the human lost reading the robot's messages: only the human model knows (else 0)."""
-    for name in READING_ATTRIBUTES:
-        value = getattr(human, name, None)
-        if isinstance(value, int | float):
-            return int(value)
-    return 0
+    """Ticks the human lost reading the robot's messages: only the human model knows
+    (`ReadingHuman`), else 0."""
+    return int(human.lost_ticks) if isinstance(human, ReadingHuman) else 0
 
 
 @dataclass

@@ -67,6 +67,15 @@ class HumanSource(Protocol):
         """The robot said something."""
 
 
+@runtime_checkable
+class ReadingHuman(Protocol):
+    """A human model that keeps count of the ticks it lost reading the robot's messages
+    (the built-in `sim` does); evaluation stores it as the trial's reading time. Models
+    without the count report none (0)."""
+
+    lost_ticks: int
+
+
 class HumanFactory(Protocol):
     """What `register_human_models` registers: builds one simulated partner for one trial.
 
