@@ -16,9 +16,13 @@ from typing import Annotated
 
 import typer
 
-from hrtml_core.cli.common import fail, plugin_manager
-from hrtml_core.cli.eval import MAX_PARTICIPANTS, _too_short
-from hrtml_core.cli.eval import _bad_option as bad_eval_option
+from hrtml_core.cli.common import (
+    MAX_PARTICIPANTS,
+    bad_trial_options,
+    fail,
+    plugin_manager,
+    too_short,
+)
 
 MAX_BUDGET = 10_000
 
@@ -35,7 +39,7 @@ def _bad_option(out: Path, budget: int, participants: int, validate_participants
     if not 1 <= validate_participants <= MAX_PARTICIPANTS:
         return (f"--validate-participants must be 1 to {MAX_PARTICIPANTS}, "
                 f"not {validate_participants}")
-    return bad_eval_option(participants, seconds, workers, llm, None)
+    return bad_trial_options(participants, seconds, workers, llm)
 
 
 def calibrate_command(
@@ -85,7 +89,7 @@ def calibrate_command(
     pm = plugin_manager(ctx)
     targets = cal.load_targets()
     try:
-        short = _too_short(seconds, list(targets.layouts))
+        short = too_short(seconds, list(targets.layouts))
         if short:
             raise fail(short)
         check_names(targets.layouts, cal.AGENTS, humans, llm, "greedy-dfs", pm=pm)

@@ -17,6 +17,44 @@ EXIT_USER_ERROR = 2
 """The exit status of a user error (an unknown name, a bad file...)."""
 
 
+MAX_PARTICIPANTS = 10_000
+MAX_WORKERS = 64
+
+
+def bad_trial_options(participants: int, seconds: float | None, workers: int | None,
+                      llm: str) -> str | None:
+    """What is wrong with the options every command that plays trials has (eval,
+    calibrate), in one line (None: nothing): the same bounds and words everywhere."""
+    import math
+
+    from hrtml_core.kitchen.layout import MAX_TRIAL_SECONDS
+
+    if not 1 <= participants <= MAX_PARTICIPANTS:
+        return f"--participants must be 1 to {MAX_PARTICIPANTS}, not {participants}"
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        return f"--workers must be 1 to {MAX_WORKERS}, not {workers}"
+    if not llm.strip():
+        return "--llm is empty: give a backend (rules, local, auto, PROVIDER/MODEL, ...)"
+    if seconds is not None and not (math.isfinite(seconds)
+                                    and 0 < seconds <= MAX_TRIAL_SECONDS):
+        return f"--seconds must be a number above 0 and at most {MAX_TRIAL_SECONDS:g}, " \
+               f"not {seconds:g}"
+    return None
+
+
+def too_short(seconds: float | None, layout_names: list[str]) -> str | None:
+    """A trial length shorter than one tick of a layout plays nothing: say so."""
+    if seconds is None:
+        return None
+    from hrtml_core.kitchen.layout_files import load_layout
+
+    for name in layout_names:
+        tick = load_layout(name).trial.tick_seconds
+        if round(seconds / tick) < 1:
+            return f"--seconds {seconds:g} is shorter than one tick of {name!r} ({tick:g} s)"
+    return None
+
+
 def plugin_manager(ctx: typer.Context) -> HrtmlPluginManager:
     """The process's plugin manager: the one :func:`hrtml_core.cli.main` built (``ctx.obj``).
 
@@ -51,5 +89,6 @@ QueryOpt = Annotated[int, typer.Option(
     help="For revise_graph: the query type (1 structure, 2 preference, 3 temporary).")]
 
 
-__all__ = ["EXIT_USER_ERROR", "LayoutOpt", "LlmOpt", "PromptsOpt", "QueryOpt", "fail",
-           "plugin_manager"]
+__all__ = ["EXIT_USER_ERROR", "MAX_PARTICIPANTS", "MAX_WORKERS", "LayoutOpt", "LlmOpt",
+           "PromptsOpt", "QueryOpt", "bad_trial_options", "fail", "plugin_manager",
+           "too_short"]

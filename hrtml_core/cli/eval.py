@@ -8,50 +8,28 @@ line on stderr and exit 2, whether run through `main()` or a test runner.
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
-from hrtml_core.cli.common import fail, plugin_manager
-
-MAX_PARTICIPANTS = 10_000
-MAX_WORKERS = 64
+from hrtml_core.cli.common import (
+    MAX_PARTICIPANTS,
+    MAX_WORKERS,
+    bad_trial_options,
+    fail,
+    plugin_manager,
+    too_short,
+)
 
 
 def _bad_option(participants: int, seconds: float | None, workers: int | None, llm: str,
                 layouts: str | None) -> str | None:
     """What is wrong with the options, in one line (None: nothing), before any work starts."""
-    from hrtml_core.kitchen.layout import MAX_TRIAL_SECONDS
-
-    if not 1 <= participants <= MAX_PARTICIPANTS:
-        return f"--participants must be 1 to {MAX_PARTICIPANTS}, not {participants}"
-    if workers is not None and not 1 <= workers <= MAX_WORKERS:
-        return f"--workers must be 1 to {MAX_WORKERS}, not {workers}"
-    if not llm.strip():
-        return "--llm is empty: give a backend (rules, local, auto, PROVIDER/MODEL, ...)"
     if layouts is not None and not _names(layouts, ()):
         return "--layouts is empty: give at least one layout"
-    if seconds is not None and not (math.isfinite(seconds)
-                                    and 0 < seconds <= MAX_TRIAL_SECONDS):
-        return f"--seconds must be a number above 0 and at most {MAX_TRIAL_SECONDS:g}, " \
-               f"not {seconds:g}"
-    return None
-
-
-def _too_short(seconds: float | None, layout_names: list[str]) -> str | None:
-    """A trial length shorter than one tick of a layout plays nothing: say so."""
-    if seconds is None:
-        return None
-    from hrtml_core.kitchen.layout_files import load_layout
-
-    for name in layout_names:
-        tick = load_layout(name).trial.tick_seconds
-        if round(seconds / tick) < 1:
-            return f"--seconds {seconds:g} is shorter than one tick of {name!r} ({tick:g} s)"
-    return None
+    return bad_trial_options(participants, seconds, workers, llm)
 
 
 def _names(text: str | None, default: tuple[str, ...]) -> list[str]:
@@ -115,7 +93,7 @@ def eval_command(
         mode_names, skipped = ev.check_names(layout_names, _names(modes, ev.DEFAULT_MODES),
                                              humans, llm, planner, pm=pm,
                                              skip_missing_modes=modes is None)
-        short = _too_short(seconds, layout_names)
+        short = too_short(seconds, layout_names)
         if short:
             raise fail(short)
         for mode in skipped:
