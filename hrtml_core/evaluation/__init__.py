@@ -53,7 +53,6 @@ from hrtml_core.evaluation.plan import (
 )
 from hrtml_core.evaluation.run import (
     MP_CONTEXT,
-    READING_ATTRIBUTES,
     STORE_COMMIT_EVERY,
     STORE_TIMEOUT,
     EvalRun,
@@ -77,7 +76,6 @@ __all__ = [
     "INITIAL_MODE",
     "MODE_ORDER",
     "MP_CONTEXT",
-    "READING_ATTRIBUTES",
     "READING_TICKS",
     "STORE_COMMIT_EVERY",
     "STORE_TIMEOUT",

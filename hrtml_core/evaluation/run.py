@@ -30,6 +30,7 @@ from hrtml_core.evaluation.executor import (
 from hrtml_core.evaluation.metrics import INITIAL_MODE, READING_TICKS
 from hrtml_core.evaluation.plan import EvalError, TrialSpec
 from hrtml_core.evaluation.results import TrialClaimed, TrialResult
+from hrtml_core.framework.humans import ReadingHuman
 from hrtml_core.framework.records import TickRecord, TrialInfo
 from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.store.rows import MetricValue
@@ -108,17 +109,10 @@ def claim(store: Store, spec: TrialSpec, info: TrialInfo) -> int:
     return trial_id
 
 
-READING_ATTRIBUTES = ("reading_ticks_spent", "lost_ticks")
-"""Where a human model reports the ticks it lost reading the robot (first one present)."""
-
-
 def reading_ticks_of(human: Any) -> int:
-    """Ticks the human lost reading the robot's messages: only the human model knows (else 0)."""
-    for name in READING_ATTRIBUTES:
-        value = getattr(human, name, None)
-        if isinstance(value, int | float):
-            return int(value)
-    return 0
+    """Ticks the human lost reading the robot's messages: only the human model knows
+    (`ReadingHuman`), else 0."""
+    return int(human.lost_ticks) if isinstance(human, ReadingHuman) else 0
 
 
 @dataclass

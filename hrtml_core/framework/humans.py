@@ -29,6 +29,9 @@ class RobotMessage:
     kind: str
     text: str
     awaiting: bool = False
+    answered_by: str = ""
+    """Who produced it (`hrtml_core.reasoning.caller.who_answered`: the backend, or the
+    rules fallback in its place); empty when no call was made (an acknowledgement)."""
 
 
 @dataclass
@@ -62,6 +65,15 @@ class HumanSource(Protocol):
 
     def hear(self, message: RobotMessage) -> None:
         """The robot said something."""
+
+
+@runtime_checkable
+class ReadingHuman(Protocol):
+    """A human model that keeps count of the ticks it lost reading the robot's messages
+    (the built-in `sim` does); evaluation stores it as the trial's reading time. Models
+    without the count report none (0)."""
+
+    lost_ticks: int
 
 
 class HumanFactory(Protocol):
