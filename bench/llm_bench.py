@@ -20,6 +20,9 @@ warm prefix off (every call reads its whole prompt: the figures before it). Per 
 - prompt tokens per call, and of them read (evaluated) per call, first call excluded
   (the local backend reports them; other backends: the whole prompt), output tokens
   (forced by the schema and chosen), attempts per call (means);
+- for the local backend, where a later call's time goes: seconds reading the prompt and
+  writing the answer, answer tokens forced (read before a choice) and chosen, and how
+  many times the model's scores were looked at (decisions);
 - valid: the share of calls answered validly by the backend itself (no fallback),
   and first: the share valid at the first attempt.
 
@@ -57,6 +60,11 @@ def percentile(values: list[float], q: float) -> float:
     return s[k]
 
 
+def _mean(values) -> float | None:
+    values = list(values)
+    return round(statistics.mean(values), 3) if values else None
+
+
 def _model_of(backend):
     """The object that loads the model and counts what it read (local, or routed over it)."""
     inner = getattr(backend, "model", None)
@@ -86,7 +94,7 @@ def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind],
                     rec = reasoner.call(kind, trial_situation(kind, layout, i)).record
                     usage = list(getattr(counter, "usage", ()))[before:]
                     read = sum(u.evaluated for _, u in usage) if usage else rec.tokens_in
-                    calls[kind].append((rec, read))
+                    calls[kind].append((rec, read, usage))
                     print(f"  {kind.value:<17} {layout:<16} {rec.latency_ms:>8.0f} ms  "
                           f"{rec.tokens_in:>5} in {read:>5} read {rec.tokens_out:<4} out  "
                           f"{rec.attempts} attempt(s)  {rec.backend}  "
@@ -96,7 +104,8 @@ def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind],
         reasoner.close()
     rows = []
     for kind, done in calls.items():
-        recs = [r for r, _ in done]
+        recs = [r for r, _, _ in done]
+        later = [u for _, _, us in done[1:] or done for _, u in us]
         rest = recs[1:] or recs
         lat = [c.latency_ms for c in rest]
         out_tokens = sum(c.tokens_out for c in recs)
@@ -110,7 +119,13 @@ def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind],
             "tokens_per_s": round(out_tokens / (total_ms / 1000), 1) if total_ms else 0.0,
             "tokens_in_mean": round(statistics.mean(c.tokens_in for c in recs), 1),
             "read_first": done[0][1],
-            "read_mean": round(statistics.mean(r for _, r in done[1:] or done), 1),
+            "read_mean": round(statistics.mean(r for _, r, _ in done[1:] or done), 1),
+            # Where a later call's time goes (means per attempt, the local backend only).
+            "read_s": _mean(u.read_s for u in later),
+            "forced_mean": _mean(u.forced for u in later),
+            "chosen_mean": _mean(u.chosen for u in later),
+            "choices_mean": _mean(u.choices for u in later),
+            "decode_s": _mean(u.decode_s for u in later),
             "tokens_out_mean": round(out_tokens / len(recs), 1),
             "attempts_mean": round(statistics.mean(c.attempts for c in recs), 2),
             "valid_share": round(sum(not c.fallback for c in recs) / len(recs), 2),
@@ -158,6 +173,16 @@ def main() -> None:
               f"{r['tokens_in_mean']:>5.0f} {r['read_first']:>5} {r['read_mean']:>5.0f} "
               f"{r['tokens_out_mean']:>4.0f} {r['attempts_mean']:>5.2f} "
               f"{r['valid_share']:>6.0%}")
+    if any(r["read_s"] is not None for r in result["rows"]):
+        print("\nwhere a later call's time goes (means per attempt): prompt read, answer "
+              "written; answer tokens forced (read before a choice) and chosen, decisions")
+        print(f"{'kind':<17} {'read s':>7} {'write s':>7} {'forced':>6} {'chosen':>6} "
+              f"{'looks':>5}")
+        for r in result["rows"]:
+            if r["read_s"] is not None:
+                print(f"{r['kind']:<17} {r['read_s']:>7.2f} {r['decode_s']:>7.2f} "
+                      f"{r['forced_mean']:>6.0f} {r['chosen_mean']:>6.0f} "
+                      f"{r['choices_mean']:>5.0f}")
     if args.json:
         args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
 

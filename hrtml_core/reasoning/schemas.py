@@ -25,6 +25,7 @@ from typing import Any
 from hrtml_core.graph.progress import feasible, finishes
 from hrtml_core.graph.subtask import OPEN_STATUSES, Status, TaskType
 from hrtml_core.graph.validation import allowed_tiles
+from hrtml_core.reasoning.instructions import cost_from
 from hrtml_core.reasoning.requests import RequestKind, Situation
 
 Schema = dict[str, Any]
@@ -91,21 +92,49 @@ def _classify(s: Situation) -> Schema:
                    obj(query_type=const(0), question=text(required=True))])
 
 
+def reaches(s: Situation, who: str, pid: int) -> bool:
+    """Whether the chef can get to work at position `pid` from where it stands now."""
+    return s.costs.cell_cost(s.state.chefs[s.chef_index(who)].cell, pid) is not None
+
+
+def _doable(s: Situation, who: str, node: Any) -> bool:
+    """A subtask the chef can do now: its hands fit and it can reach a target (or the
+    destination of a move) from where it stands."""
+    chef = s.state.chefs[s.chef_index(who)]
+    return feasible(node, chef.held, s.layout) and cost_from(node, chef.cell, s.costs) \
+        is not None
+
+
+def _both_busy(options: dict[str, list[int]], robot: int | None, human: int | None) -> bool:
+    """Whether (robot, human) is a pair in which neither takes the other's subtask and
+    nobody is left idle while something it could do is left over."""
+    if robot is not None and robot == human:
+        return False
+    if robot is None and any(r != human for r in options["robot"]):
+        return False
+    return human is not None or not any(h != robot for h in options["human"])
+
+
 def _assign(s: Situation) -> Schema:
+    """Per free chef an open subtask it can do now (hands, reach), never the same to both.
+
+    A chef is left without one (null) only when nothing is left that it could do, so
+    whatever the model picks, nobody waits while there is work it can take.
+    """
     graph = s.graph
-    options: dict[str, list[int | None]] = {}
+    options: dict[str, list[int]] = {}
     for who in ROLES:
-        ids: list[int | None] = []
+        ids: list[int] = []
         if graph is not None and who in s.free:
-            held = s.state.chefs[s.chef_index(who)].held
             ids = [n.id for n in graph.subtasks if n.status in OPEN_STATUSES
-                   and n.assignee in (None, who) and feasible(n, held, s.layout)]
-        options[who] = [*ids, None]
+                   and n.assignee in (None, who) and _doable(s, who, n)]
+        options[who] = ids
     branches = []
-    for robot in options["robot"]:
-        human = [h for h in options["human"] if h is None or h != robot]
-        branches.append(obj(robot_subtask=const(robot), human_subtask=enum(human),
-                            instruction=text(80)))
+    for robot in [*options["robot"], None]:
+        human = [h for h in [*options["human"], None] if _both_busy(options, robot, h)]
+        if human:
+            branches.append(obj(robot_subtask=const(robot), human_subtask=enum(human),
+                                instruction=text(80)))
     return one_of(branches)
 
 
@@ -161,7 +190,8 @@ def _handoff_op(s: Situation) -> Schema | None:
             and n.status != Status.SUCCESS
             and any(n.id in k.parents and k.task_type == TaskType.PUTTING and k.item == n.item
                     for k in graph.subtasks)]
-    counters = [p.id for p in s.layout.counters if p.cell not in s.state.objects]
+    counters = [p.id for p in s.layout.counters if p.cell not in s.state.objects
+                and all(reaches(s, who, p.id) for who in ROLES)]
     if not gets or not counters:
         return None
     return obj(op=const("handoff"), after=enum(gets), counter=enum(counters),

@@ -80,6 +80,10 @@ class Decoder:
         """Tokens fed for the answer (forced and chosen)."""
         self.chosen = 0
         """Tokens the model chose (the rest were forced by the schema)."""
+        self.forced = 0
+        """Forced tokens read before a choice (forced text after the last one is not)."""
+        self.looks = 0
+        """Times the model's next-token scores were asked for (one per decision)."""
         self.shares: list[float] = []
         """Per choice between options: the picked token's share of the candidates'
         probability (1.0: no doubt). The first is a classification's confidence."""
@@ -102,8 +106,10 @@ class Decoder:
             tokens = self.engine.tokenize(self.pending)
             self.engine.feed(tokens)
             self.fed += len(tokens)
+            self.forced += len(tokens)
             self.out.append(self.pending)
             self.pending = ""
+        self.looks += 1
         return self.engine.logits()
 
     def _take(self, token: int) -> None:

@@ -14,6 +14,7 @@ Everything here runs under the model's lock (one llama.cpp context, one caller a
 from __future__ import annotations
 
 import ctypes
+import time
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
@@ -39,6 +40,17 @@ class PromptStats:
     prompt: int = 0
     evaluated: int = 0
     restored: bool = False
+    read_s: float = 0.0
+    """Seconds spent bringing the context to the prompt (restore and reading)."""
+    forced: int = 0
+    """Answer tokens the schema forced and the model read (text after the last choice
+    is never read)."""
+    chosen: int = 0
+    """Answer tokens the model chose (one evaluation each)."""
+    choices: int = 0
+    """Decisions the model made (each one evaluation of the logits)."""
+    decode_s: float = 0.0
+    """Seconds spent writing the answer (forced reads, choices)."""
 
 
 def _lcp(a: Any, b: list[int]) -> int:
@@ -120,6 +132,7 @@ class LlamaEngine:
     def read_prompt(self, tokens: list[int], static_len: int, key: str) -> PromptStats:
         """Bring the context to `tokens`, reading as few as possible; logits then follow."""
         model = self.model
+        began = time.perf_counter()
         stats = PromptStats(prompt=len(tokens))
         here = _lcp(model.input_ids[:model.n_tokens], tokens)
         saved = self._saved.get(key)
@@ -149,6 +162,7 @@ class LlamaEngine:
             here = len(tokens) - 1
             self._truncate(here)
         read(tokens[here:])
+        stats.read_s = time.perf_counter() - began
         return stats
 
     def _truncate(self, n: int) -> None:

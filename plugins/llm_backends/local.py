@@ -250,12 +250,18 @@ class LocalBackend(Backend):
             if not self.warm_prefix:
                 engine.forget()
             stats = engine.read_prompt(tokens, static_len, key)
+            self.usage.append((request.kind.value, stats))  # filled in as it goes
             decoder = Decoder(engine, loaded.vocab,
                               temperature=self.retry_temperature if retry else self.temperature,
                               seed=retry, max_tokens=self.max_tokens.get(request.kind, 256),
                               deadline=entered + self.time_limits.get(request.kind, 60.0))
-            text = decoder.decode(schema)
-        self.usage.append((request.kind.value, stats))
+            began = time.perf_counter()
+            try:
+                text = decoder.decode(schema)
+            finally:
+                stats.forced, stats.chosen, stats.choices = (decoder.forced, decoder.chosen,
+                                                             decoder.looks)
+                stats.decode_s = time.perf_counter() - began
         return Completion(text=text, tokens_in=stats.prompt, tokens_out=decoder.fed,
                           confidence=decoder.shares[0] if decoder.shares else None)
 
