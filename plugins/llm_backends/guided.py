@@ -38,6 +38,11 @@ class DecodeError(HrtmlError):
     """The decoder ran out of time or tokens, or met a schema it cannot follow."""
 
 
+class _Peeked(Exception):
+    def __init__(self, logits: np.ndarray) -> None:
+        self.logits = logits
+
+
 @dataclass
 class Vocab:
     """What the decoder needs to know about every token, computed once per model."""
@@ -65,8 +70,10 @@ class Decoder:
 
     def __init__(self, engine: Engine, vocab: Vocab, *, temperature: float = 0.0,
                  seed: int = 0, max_tokens: int = 512, deadline: float | None = None,
-                 sentence: bool = True) -> None:
+                 sentence: bool = True, calibration: np.ndarray | None = None) -> None:
         self.engine = engine
+        self.calibration = calibration
+        """Scores subtracted from the first decision's (a label prior: see ``peek``)."""
         self.vocab = vocab
         self.temperature = temperature
         self.rng = np.random.default_rng(seed)
@@ -88,11 +95,27 @@ class Decoder:
         """Per choice between options: the picked token's share of the candidates'
         probability (1.0: no doubt). The first is a classification's confidence."""
         self._quote = engine.tokenize('"')
+        self._peeking = False
 
     # --------------------------------------------------------- plumbing --
     def decode(self, schema: dict[str, Any]) -> str:
         self.value(schema)
         return "".join(self.out) + self.pending
+
+    def peek(self, schema: dict[str, Any]) -> np.ndarray:
+        """The model's scores at the first decision the schema leaves to it (the forced
+        text before it is fed). Read after a prompt without the message, they are the
+        model's prior over the labels, which ``calibration`` takes out of a real call's
+        (contextual calibration: a small model otherwise picks the same label for most
+        messages)."""
+        self._peeking = True
+        try:
+            self.value(schema)
+        except _Peeked as peeked:
+            return peeked.logits
+        finally:
+            self._peeking = False
+        raise DecodeError("the schema leaves the model no decision")
 
     def force(self, text: str) -> None:
         self.pending += text
@@ -109,8 +132,13 @@ class Decoder:
             self.forced += len(tokens)
             self.out.append(self.pending)
             self.pending = ""
+        logits = self.engine.logits()
+        if self.looks == 0 and self.calibration is not None:
+            logits = logits - self.calibration
         self.looks += 1
-        return self.engine.logits()
+        if self._peeking:
+            raise _Peeked(logits)
+        return logits
 
     def _take(self, token: int) -> None:
         self.engine.feed([token])

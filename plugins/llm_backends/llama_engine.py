@@ -23,8 +23,11 @@ import numpy as np
 
 SENTINEL = "\u2063\u2063static\u2063\u2063"
 """Marks the end of the static part while the chat template renders (then removed)."""
-MAX_SAVED = 10
-"""Saved prefixes kept (one per template: 8 in a prompt set), least recently used dropped."""
+MAX_SAVED = 20
+"""Saved states kept (two per template, its static part and its last prompt: 8 templates
+in a prompt set), least recently used dropped."""
+LAST = "/last"
+"""Suffix of the key under which a kind's last whole prompt is saved."""
 
 
 @dataclass
@@ -71,6 +74,8 @@ class LlamaEngine:
         self.model = model
         self._pieces: list[str] | None = None
         self._saved: OrderedDict[str, Saved] = OrderedDict()
+        self.keep_last = True
+        """Also save each kind's last whole prompt (a later call may share more of it)."""
         self.formatter = self._formatter()
 
     # ------------------------------------------------------- Engine API --
@@ -130,31 +135,42 @@ class LlamaEngine:
 
     # ------------------------------------------------------ warm prefix --
     def read_prompt(self, tokens: list[int], static_len: int, key: str) -> PromptStats:
-        """Bring the context to `tokens`, reading as few as possible; logits then follow."""
+        """Bring the context to `tokens`, reading as few as possible; logits then follow.
+
+        Of what is in the context, the kind's saved static part and the kind's last
+        prompt (saved after it was read), the longest common prefix with `tokens` is
+        restored; only the rest is read. So a call whose state and graph changed little
+        since the last call of its kind reads little more than what changed.
+        """
         model = self.model
         began = time.perf_counter()
         stats = PromptStats(prompt=len(tokens))
         here = _lcp(model.input_ids[:model.n_tokens], tokens)
-        saved = self._saved.get(key)
-        if saved is not None:
+        static = self._saved.get(key)
+        if static is not None:
             self._saved.move_to_end(key)
-            fits = _lcp(saved.tokens, tokens) == len(saved.tokens)
-            if fits and len(saved.tokens) > here:
-                self._restore(saved)
-                here = len(saved.tokens)
-                stats.restored = True
-            elif not fits:
-                saved = None
+            if _lcp(static.tokens, tokens) < len(static.tokens):
+                static = None  # another static part (another layout): read afresh
+        last = self._saved.get(key + LAST)
+        shared = _lcp(last.tokens, tokens) if last is not None else 0
+        if static is not None and len(static.tokens) > max(here, shared):
+            self._restore(static)
+            here = len(static.tokens)
+            stats.restored = True
+        elif last is not None and shared > here:
+            self._restore(last)
+            here = shared
+            stats.restored = True
         self._truncate(here)
 
         def read(part: list[int]) -> None:
             self.feed(part)
             stats.evaluated += len(part)
 
-        if static_len > here and saved is None:
+        if static_len > here:
             read(tokens[here:static_len])
             here = static_len
-        if saved is None and static_len > 0 and here >= static_len:
+        if static is None and static_len > 0:
             self._truncate(static_len)
             here = static_len
             self._save(key, tokens[:static_len])
@@ -162,6 +178,8 @@ class LlamaEngine:
             here = len(tokens) - 1
             self._truncate(here)
         read(tokens[here:])
+        if self.keep_last:
+            self._save(key + LAST, tokens)
         stats.read_s = time.perf_counter() - began
         return stats
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import atexit
 import importlib.util
+import json
 import threading
 import time
 from collections import deque
@@ -26,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from hrtml_plugins.llm_backends.gguf import GgufInfo, read_gguf
+from hrtml_plugins.llm_backends.llama_engine import PromptStats
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.reasoning.backend import Backend
@@ -186,7 +188,8 @@ class LocalBackend(Backend):
                  n_ctx: int = DEFAULT_N_CTX, max_tokens: dict[RequestKind, int] | None = None,
                  temperature: float = 0.0, time_limits: dict[RequestKind, float] | None = None,
                  flash_attn: bool = True, retry_temperature: float = 0.7,
-                 warm_prefix: bool = True) -> None:
+                 warm_prefix: bool = True, compose: bool = True,
+                 calibrate: bool = True) -> None:
         if not llama_available():
             raise LocalModelError("the local backend needs llama-cpp-python, which is not "
                                   f"installed; install the extra: {EXTRA_HINT}")
@@ -208,6 +211,12 @@ class LocalBackend(Backend):
         self.temperature = temperature
         self.retry_temperature = retry_temperature
         self.warm_prefix = warm_prefix
+        self.compose = compose
+        self.calibrate = calibrate
+        """Classify: take the labels' scores for the prompt without the message out of
+        the scores with it (contextual calibration), so the message decides."""
+        """Decode only the choices and compose the answer around them (composed.py);
+        False: the model writes the whole answer under the schema (guided.py)."""
         self.time_limits = {**DEFAULT_DEADLINES, **(time_limits or {})}
         self.name = f"local:{self.model_path.stem}"
         self.prompts = "small" if self.info.small else None
@@ -227,6 +236,7 @@ class LocalBackend(Backend):
         self.loaded()
 
     def complete(self, request: Request) -> Completion:
+        from hrtml_plugins.llm_backends.composed import Texts, choices, compose
         from hrtml_plugins.llm_backends.guided import Decoder
 
         from hrtml_core.reasoning.schemas import answer_schema
@@ -237,6 +247,12 @@ class LocalBackend(Backend):
         if not messages:  # used outside a Reasoner with a renderer: the model's own set
             messages = _own_prompts(self.prompts).render(request.kind, request.context)
         schema = answer_schema(request.kind, request.situation)
+        asked = choices(schema) if self.compose else schema
+        texts = Texts(request.kind, request.situation)
+        if asked is None:  # nothing to choose: the answer follows from the situation
+            self.usage.append((request.kind.value, PromptStats()))
+            return Completion(text=json.dumps(compose(schema, None, texts)), tokens_in=0,
+                              tokens_out=0, confidence=1.0)
         # A retry (the Reasoner appended the refused answer and the problems) is sampled
         # at a higher temperature: greedy decoding would give the same answer again.
         retry = sum(1 for m in messages if m.get("role") == "user"
@@ -247,23 +263,44 @@ class LocalBackend(Backend):
             engine = loaded.engine
             prompt, static_chars = engine.render(list(messages), static)
             tokens, static_len = engine.prompt_tokens(prompt, static_chars)
+            engine.keep_last = self.warm_prefix
             if not self.warm_prefix:
                 engine.forget()
+            prior = None
+            neutral = _without_message(list(messages), request.context.message) \
+                if self.calibrate and request.kind == RequestKind.CLASSIFY else None
+            if neutral is not None:
+                blank, blank_static = engine.render(neutral, static)
+                engine.read_prompt(*engine.prompt_tokens(blank, blank_static), key)
+                prior = Decoder(engine, loaded.vocab).peek(asked)
             stats = engine.read_prompt(tokens, static_len, key)
             self.usage.append((request.kind.value, stats))  # filled in as it goes
-            decoder = Decoder(engine, loaded.vocab,
+            decoder = Decoder(engine, loaded.vocab, calibration=prior,
                               temperature=self.retry_temperature if retry else self.temperature,
                               seed=retry, max_tokens=self.max_tokens.get(request.kind, 256),
                               deadline=entered + self.time_limits.get(request.kind, 60.0))
             began = time.perf_counter()
             try:
-                text = decoder.decode(schema)
+                text = decoder.decode(asked)
             finally:
                 stats.forced, stats.chosen, stats.choices = (decoder.forced, decoder.chosen,
                                                              decoder.looks)
                 stats.decode_s = time.perf_counter() - began
+        if self.compose:
+            text = json.dumps(compose(schema, json.loads(text), texts))
         return Completion(text=text, tokens_in=stats.prompt, tokens_out=decoder.fed,
                           confidence=decoder.shares[0] if decoder.shares else None)
+
+
+def _without_message(messages: list[dict[str, str]], message: str) -> list[dict[str, str]] | None:
+    """The messages with the human's message left out of the last one (None if it is not
+    there verbatim): the prompt a label prior is read from."""
+    if not message.strip() or not messages or message not in messages[-1].get("content", ""):
+        return None
+    last = dict(messages[-1])
+    at = last["content"].rindex(message)
+    last["content"] = last["content"][:at] + last["content"][at + len(message):]
+    return [*messages[:-1], last]
 
 
 def _own_prompts(name: str | None) -> Any:
