@@ -21,6 +21,12 @@ doubled, so the same model errs more on a harder kitchen (HRT-ML's finding that
 advice degrades when the task exceeds the LLM). A wrong answer the game checks
 refuse is retried by the Reasoner like any model's, and falls back after three.
 
+**Common random numbers**: every request kind draws its latencies and its errors from
+streams of its own (seeded from `seed` and the kind), so the n-th assignment of a
+trial is as late and as wrong in every feedback mode, however many suggestions or
+classifications a mode asked for before it: a paired comparison of two modes is
+then the modes' difference, not the luck of the draw.
+
 **Defaults are assumptions, not measurements**: they stand for the hosted LLM of
 HRT-ML's study (GPT-4 era chat latency of a few seconds per call, one answer in five
 off on a kitchen of medium complexity), and `--llm degraded:rules` with no parameters
@@ -107,7 +113,7 @@ class DegradedBackend(Backend):
         value, self.params = parse_spec(arg)
         self.inner = inner or _build_inner(value)
         self.name = f"degraded:{self.inner.name}"
-        self.rng = random.Random(self.params.seed)
+        self._streams: dict[str, random.Random] = {}
         self._complexity: dict[int, float] = {}
         self.injected: dict[str, int] = {}
         """Errors put in, per kind (misread, bad_advice, wrong_assign)."""
@@ -130,14 +136,24 @@ class DegradedBackend(Backend):
             t = self._complexity[id(layout)] = task_complexity(layout)
         return min(1.0, rate * min(2.0, t / self.params.capability))
 
-    def _latency(self) -> float:
+    def stream(self, kind: RequestKind, purpose: str) -> random.Random:
+        """The random stream of one request kind and purpose ("latency", "errors")."""
+        key = f"{kind.value}/{purpose}"
+        rng = self._streams.get(key)
+        if rng is None:
+            rng = self._streams[key] = random.Random(f"degraded-{self.params.seed}-{key}")
+        return rng
+
+    def _latency(self, kind: RequestKind) -> float:
         p = self.params
         if p.latency <= 0:
             return 0.0
-        return p.latency * math.exp(self.rng.gauss(0.0, p.spread)) if p.spread else p.latency
+        if not p.spread:
+            return p.latency
+        return p.latency * math.exp(self.stream(kind, "latency").gauss(0.0, p.spread))
 
     def complete(self, request: Request) -> Completion:
-        seconds = self._latency()
+        seconds = self._latency(request.kind)
         if self.params.sleep and seconds:
             time.sleep(seconds)
         done = self.inner.complete(request)
@@ -151,16 +167,18 @@ class DegradedBackend(Backend):
 
     # ------------------------------------------------------------ errors --
     def _hit(self, what: str, rate: float, request: Request) -> bool:
-        if self.rng.random() >= self.rate(rate, request.situation.layout):
+        if self.stream(request.kind, "errors").random() >= self.rate(
+                rate, request.situation.layout):
             return False
         self.injected[what] = self.injected.get(what, 0) + 1
         return True
 
     def _degrade(self, request: Request, answer: BaseModel) -> BaseModel:
         p, kind = self.params, request.kind
+        rng = self.stream(kind, "errors")
         if kind == RequestKind.CLASSIFY and isinstance(answer, Classification) \
                 and self._hit("misread", p.misread, request):
-            other = self.rng.choice([q for q in (0, 1, 2, 3) if q != answer.query_type])
+            other = rng.choice([q for q in (0, 1, 2, 3) if q != answer.query_type])
             return Classification(query_type=other,
                                   question=MISREAD_QUESTION if other == 0 else "")
         if kind == RequestKind.REVISE and isinstance(answer, RevisionAnswer) \
@@ -178,14 +196,15 @@ class DegradedBackend(Backend):
         """Useless half the time; otherwise the rules' division of labour reversed."""
         s = request.situation
         graph = s.graph
-        if graph is None or self.rng.random() < 0.5:
+        rng = self.stream(request.kind, "errors")
+        if graph is None or rng.random() < 0.5:
             return SuggestionAnswer(coordinator_suggestion=USELESS_ADVICE)
         rest = [n for n in graph.subtasks if n.status != Status.SUCCESS and not n.temporary
                 and n.preferred is None]
         fetch = [n.id for n in rest if n.item in ("onion", "tomato")]
         serve = [n.id for n in rest if n.item in ("dish", "soup")]
         human, words, robot_words = (serve, "dishes and serving", "the ingredients") \
-            if self.rng.random() < 0.5 else (fetch, "the ingredients", "dishes and serving")
+            if rng.random() < 0.5 else (fetch, "the ingredients", "dishes and serving")
         if not human:
             return SuggestionAnswer(coordinator_suggestion=USELESS_ADVICE)
         text = f"How about you handle {words} and I take care of {robot_words}?"
@@ -198,15 +217,16 @@ class DegradedBackend(Backend):
         s = request.situation
         if s.graph is None:
             return answer
+        rng = self.stream(request.kind, "errors")
         who = "human" if answer.human_subtask is not None and (
-            answer.robot_subtask is None or self.rng.random() < 0.5) else "robot"
+            answer.robot_subtask is None or rng.random() < 0.5) else "robot"
         right = answer.human_subtask if who == "human" else answer.robot_subtask
         held = s.state.chefs[s.chef_index(who)].held
         options = [n for n in s.graph.ready() if n.id not in (answer.human_subtask,
                                                              answer.robot_subtask)
                    and n.task_type != TaskType.MOVING and n.assignee is None
                    and feasible(n, held, s.layout)]
-        wrong = self.rng.choice(options) if options else None
+        wrong = rng.choice(options) if options else None
         if who == "robot":
             return answer.model_copy(update={"robot_subtask": wrong.id if wrong else None})
         if wrong is None:
