@@ -3,10 +3,14 @@
 1. never the same subtask to both chefs; 2. emergencies first; 3. keep the
 robot busy rather than wait for the human; 4. higher priority first, then
 lower cost; with the type constraints of what each chef holds, and the
-human's preferences (a subtask the human prefers is left for the human).
+human's preferences, weighed against the team's progress (deference.py): a step
+the human prefers is left to a free human who is near it, taken by the robot
+when the human is far from it or busy with another step.
 """
 
 from __future__ import annotations
+
+from hrtml_plugins.llm_backends.rules.deference import leave_to_human
 
 from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import Status, Subtask
@@ -48,13 +52,15 @@ def pick(situation: Situation, who: str, exclude: set[int]) -> Subtask | None:
             continue  # the next soup only while the other chef carries this one
         if s.status == Status.EMERGENCY and s.preferred not in (None, who):
             continue  # a temporary subtask asked of the other chef
-        if s.preferred not in (None, who) and s.preferred in situation.free:
-            continue  # the other chef prefers it and is free to do it
+        if who == "human" and s.preferred == "robot" and "robot" in situation.free:
+            continue  # the human asked the robot to do it, and the robot is free
         if not feasible(s, chef.held, situation.layout):
             continue
         cost = cost_from(s, chef.cell, situation.costs)
         if cost is None:
             continue
+        if who == "robot" and leave_to_human(s, situation, cost):
+            continue  # the human prefers it and is free and near enough to do it
         key = _rank(s, who, cost)
         if best_key is None or key < best_key:
             best, best_key = s, key
