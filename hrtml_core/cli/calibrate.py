@@ -75,9 +75,11 @@ def calibrate_command(
     began = time.perf_counter()
 
     def evaluate(candidate, on_seed=seed, n=participants):
+        still: cal.Scores = {}
         scores = cal.simulate(candidate, pm=pm, seed=on_seed, participants=n, llm=llm,
-                              layouts=targets.layouts, seconds=seconds, workers=n_workers)
-        return cal.figures(scores, targets)
+                              layouts=targets.layouts, seconds=seconds, workers=n_workers,
+                              still=still)
+        return cal.figures(scores, targets, still)
 
     def progress(used: int, value: float, best: float) -> None:
         if not quiet:

@@ -9,6 +9,12 @@ population's distribution parameters (the knobs) by a bounded coordinate
 search, on one seed. The fit sees only the scores per mode: the human model it
 tunes never learns which mode is running (a person meets every mode with the
 same parameters), so what differs between modes is the robot's doing.
+
+Besides the scores, the study's partners are fitted to how people moved in the
+authors' game logs (`[[behaviour]]` in the toml: the share of 0.5-s steps on which
+they stood still, per layout). A human model reports it through a `behaviour`
+attribute with `figures()` (the `sim` model's `plugins/humans/behaviour.py`);
+a model without one is fitted to the scores alone.
 """
 
 from __future__ import annotations
@@ -18,13 +24,14 @@ import multiprocessing
 import statistics
 import tomllib
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from typing import Any
 
-from hrtml_core.evaluation.plan import Participant, derive_seed, plan_trials
+from hrtml_core.evaluation.crn import seeded_backend
+from hrtml_core.evaluation.plan import Participant, TrialSpec, derive_seed, plan_trials
 from hrtml_core.evaluation.population import PopulationSpec
-from hrtml_core.evaluation.run import MP_CONTEXT, TrialResult, run_trial
+from hrtml_core.evaluation.run import MP_CONTEXT, build_human
 from hrtml_core.plugins import HrtmlPluginManager
 
 AGENTS: tuple[str, ...] = ("inactive", "passive", "active", "superactive")
@@ -32,6 +39,8 @@ STUDY_LLM = "degraded:rules"
 """The study's condition: a robot whose reasoning is slowed and degraded (see docs)."""
 
 Scores = dict[tuple[str, str], list[float]]
+Played = tuple[float, float]
+"""One trial's score and the human's still share (NaN when the model does not report it)."""
 
 
 @dataclass(frozen=True)
@@ -42,6 +51,8 @@ class Targets:
     orderings: list[dict[str, Any]]
     sections: dict[str, str]
     design: dict[str, Any]
+    still: dict[str, float] = field(default_factory=dict)
+    """Share of the game's 0.5-s steps on which people stood still, per layout."""
 
     @property
     def layouts(self) -> list[str]:
@@ -61,8 +72,11 @@ def load_targets() -> Targets:
     means = {m["layout"]: float(m["score"]) for m in data["mean"]}
     sections = {f"mean {m['layout']}": m["section"] for m in data["mean"]}
     sections.update({f"order {o['layout']}": o["section"] for o in data["ordering"]})
+    behaviour = data.get("behaviour", [])
+    sections.update({f"still {b['layout']}": b["source"] for b in behaviour})
     return Targets(means=means, orderings=list(data["ordering"]), sections=sections,
-                   design=dict(data["design"]))
+                   design=dict(data["design"]),
+                   still={b["layout"]: float(b["still_share"]) for b in behaviour})
 
 
 # ------------------------------------------------------------- simulating --
@@ -77,36 +91,60 @@ def _init(load_entry_points: bool) -> None:
     _pm = get_plugin_manager(load_entry_points=load_entry_points)
 
 
-def _play(spec: Any) -> TrialResult:
+def play(spec: TrialSpec, pm: HrtmlPluginManager) -> Played:
+    """One trial without a store, as `hrtml eval` plays it; its score and still share.
+
+    Not `run.run_trial`: that returns the score only, and the fit also needs what the
+    human's hands did, which only the human model knows.
+    """
+    from hrtml_core.framework.session import Session, SessionConfig
+    from hrtml_core.kitchen.layout_files import load_layout
+
+    layout = load_layout(spec.source or spec.layout)
+    human = build_human(spec, layout, pm)
+    summary = Session(SessionConfig(
+        layout=spec.source or spec.layout, mode=spec.mode, backend=spec.backend,
+        planner=spec.planner, human=spec.human, participant=spec.participant,
+        seed=spec.seed, seconds=spec.seconds), human, pm=pm, layout=layout).run()
+    behaviour = getattr(human, "behaviour", None)
+    still = behaviour.figures()["still_share"] if behaviour is not None else math.nan
+    return float(summary.score), still
+
+
+def _play(spec: TrialSpec) -> Played:
     assert _pm is not None
-    return run_trial(spec, None, _pm)
+    return play(spec, _pm)
 
 
 def simulate(population: PopulationSpec, *, pm: HrtmlPluginManager, seed: int,
              participants: int, llm: str = STUDY_LLM,
              layouts: Sequence[str] = ("easy", "medium", "hard"),
              modes: Sequence[str] = AGENTS, seconds: float | None = None,
-             workers: int = 1) -> Scores:
-    """Scores per (layout, mode), one per participant in participant order (no store)."""
+             workers: int = 1, still: Scores | None = None) -> Scores:
+    """Scores per (layout, mode), one per participant in participant order (no store).
+
+    `still`, when given, is filled the same way with the human's still shares.
+    """
     people = [Participant(id=m.id, model=m.model, params=m.params,
                           seed=derive_seed(seed, m.id))
               for m in population.sample(participants, seed, prefix=f"cal{seed}")]
-    plan = plan_trials(list(layouts), list(modes), people, seed=seed, seconds=seconds,
-                       backend=llm)
+    plan = [replace(spec, backend=seeded_backend(spec.backend, spec.seed)) for spec in
+            plan_trials(list(layouts), list(modes), people, seed=seed, seconds=seconds,
+                        backend=llm)]
     if workers > 1:
         ctx = multiprocessing.get_context(MP_CONTEXT)
         with ctx.Pool(workers, initializer=_init, initargs=(pm.entry_points_loaded,)) as pool:
             results = pool.map(_play, plan, chunksize=4)
     else:
-        results = [run_trial(spec, None, pm) for spec in plan]
-    failed = [r.error for r in results if r.error is not None]
-    if failed:
-        raise RuntimeError(f"{len(failed)} calibration trials failed; first: {failed[0]}")
+        results = [play(spec, pm) for spec in plan]
     by_person = {p.id: i for i, p in enumerate(people)}
     scores: Scores = {}
-    for spec, result in zip(plan, results, strict=True):
+    for spec, (score, still_share) in zip(plan, results, strict=True):
         row = scores.setdefault((spec.layout, spec.mode), [0.0] * len(people))
-        row[by_person[spec.participant]] = float(result.score)
+        row[by_person[spec.participant]] = score
+        if still is not None:
+            still.setdefault((spec.layout, spec.mode), [math.nan] * len(people))[
+                by_person[spec.participant]] = still_share
     return scores
 
 
@@ -145,6 +183,8 @@ class Figures:
     ratios: dict[str, float]
     orderings: list[tuple[str, float, float]]
     by_mode: dict[tuple[str, str], float] = field(default_factory=dict)
+    still: dict[str, float] = field(default_factory=dict)
+    """Mean still share per layout (over the four agents), where the model reports it."""
 
     def holds(self) -> dict[str, bool]:
         """Which ordering statements hold (a ratio: within 25 % of its value)."""
@@ -154,7 +194,7 @@ class Figures:
         return out
 
 
-def figures(scores: Scores, targets: Targets) -> Figures:
+def figures(scores: Scores, targets: Targets, still: Scores | None = None) -> Figures:
     means_by_mode = mode_means(scores)
     means = {lay: statistics.fmean(means_by_mode[(lay, m)] for m in AGENTS)
              for lay in targets.layouts}
@@ -163,16 +203,29 @@ def figures(scores: Scores, targets: Targets) -> Figures:
               for lay in targets.layouts[1:]}
     orderings = [row for o in targets.orderings for row in _margin(means_by_mode,
                                                                    o["layout"], o)]
-    return Figures(means, ratios, orderings, means_by_mode)
+    shares: dict[str, float] = {}
+    for lay in targets.still:
+        values = [v for m in AGENTS for v in (still or {}).get((lay, m), [])
+                  if not math.isnan(v)]
+        if values:
+            shares[lay] = statistics.fmean(values)
+    return Figures(means, ratios, orderings, means_by_mode, shares)
+
+
+STILL_WEIGHT = 10.0
+"""A still share 0.1 off costs as much as a layout mean 32 % off."""
 
 
 def loss(fig: Figures, targets: Targets) -> float:
     """Relative squared error of the means and ratios, plus hinges on the orderings.
 
     An ordering counts only when it fails or holds by less than 5 % of its layout's
-    target mean; the medium ratio by its log error.
+    target mean; the medium ratio by its log error. A still share (0..1) counts
+    `STILL_WEIGHT` times its squared error, where the model reports one.
     """
     total = sum(((fig.means[k] - v) / v) ** 2 for k, v in targets.means.items())
+    total += sum(STILL_WEIGHT * (fig.still[k] - v) ** 2 for k, v in targets.still.items()
+                 if k in fig.still)
     total += sum(4 * (fig.ratios[k] - v) ** 2 for k, v in targets.ratios().items())
     for name, value, target in fig.orderings:
         lay = name.split(":", 1)[0]
@@ -293,12 +346,15 @@ def table(targets: Targets, fitted: Figures, validated: Figures | None
           ) -> list[tuple[str, str, str, str]]:
     """(figure, target, simulated on the fit seed, on the validation seed) rows."""
     def f(x: float) -> str:
-        return f"{x:.3g}" if math.isfinite(x) else "inf"
+        return "n/a" if math.isnan(x) else f"{x:.3g}" if math.isfinite(x) else "inf"
 
     rows = [(f"mean {lay}", f(v), f(fitted.means[lay]),
              f(validated.means[lay]) if validated else "") for lay, v in targets.means.items()]
     rows += [(f"ratio {k}", f(v), f(fitted.ratios[k]), f(validated.ratios[k]) if validated
               else "") for k, v in targets.ratios().items()]
+    rows += [(f"still share {lay}", f(v), f(fitted.still.get(lay, math.nan)),
+              f(validated.still.get(lay, math.nan)) if validated else "")
+             for lay, v in targets.still.items()]
     holds_fit = fitted.holds()
     holds_val = validated.holds() if validated else {}
     for i, (name, value, target) in enumerate(fitted.orderings):

@@ -34,8 +34,9 @@ import random
 from typing import Any
 
 from hrtml_plugins.humans.base import SimulatedHuman
+from hrtml_plugins.humans.behaviour import Behaviour
 from hrtml_plugins.humans.knowledge import Knowledge, Trust, facts_of
-from hrtml_plugins.humans.mistakes import MISTAKE_SECONDS, errand_action, start_mistake
+from hrtml_plugins.humans.mistakes import errand_action, start_mistake, start_wander
 from hrtml_plugins.humans.phrasings import (
     NO,
     PERSONAS,
@@ -60,8 +61,10 @@ from hrtml_core.reasoning.instructions import cost_from
 SLIP = 0.05
 """Mistake chance per decision even for someone whose skill covers the kitchen."""
 DECIDE_SECONDS = 0.75
-"""Thinking what to do next, by oneself: `DECIDE_SECONDS * (1 + 3 * gap)`; an instruction
-followed needs none."""
+"""Thinking what to do next, by oneself: `DECIDE_SECONDS * (1 + DECIDE_GAP * gap)`; an
+instruction followed needs none."""
+DECIDE_GAP = 1.0
+"""How much longer a decision takes when the kitchen is over one's head (gap 1: twice)."""
 SEARCH_SECONDS = 5.0
 """Looking for a station whose place one does not know, the first time."""
 REACT_SECONDS = 0.2
@@ -108,8 +111,10 @@ class SimHuman(SimulatedHuman):
         super().__init__(layout, chef, seed)
         self.params = p = SimParams.model_validate(params or {})
         root = random.Random(seed)
-        self._pick_rng, self._pace_rng, self._talk_rng, know_rng = (
-            random.Random(root.getrandbits(64)) for _ in range(4))
+        # One stream per kind of choice (common random numbers): a mode that asks the
+        # person more does not shift the draws of their own talk or their key presses.
+        self._pick_rng, self._pace_rng, self._talk_rng, know_rng, self._advice_rng = (
+            random.Random(root.getrandbits(64)) for _ in range(5))
         self.tick_s = layout.trial.tick_seconds
         self.demand = task_complexity(layout)
         self.gap = max(0.0, 1 - p.skill / self.demand) if self.demand > 0 else 0.0
@@ -123,7 +128,10 @@ class SimHuman(SimulatedHuman):
         self.lost_ticks = 0
         """Ticks spent reading and typing (the evaluation's reading time)."""
         self.idle_ticks = 0
-        self.mistakes: dict[str, int] = {"idle": 0, "wrong_ingredient": 0, "block": 0}
+        self.mistakes: dict[str, int] = {"wander": 0, "wrong_ingredient": 0, "block": 0}
+        self.robot_still_ticks = 0
+        """Ticks the robot has not moved (a person sees it waiting on them)."""
+        self._robot_cell: tuple[int, int] | None = None
         self.followed = self.ignored = 0
         self._next_press = 0.0
         self._errand: tuple[str, Any, int] | None = None
@@ -137,6 +145,8 @@ class SimHuman(SimulatedHuman):
         self._talk_per_tick = min(1.0, p.initiative / 60 * self.tick_s)
         self._cooldown = round(REQUEST_COOLDOWN_SECONDS / self.tick_s)
         self.ticks = 0
+        self.behaviour = Behaviour()
+        """How they moved, as the authors' game logs count it (`behaviour.py`)."""
 
     # ---------------------------------------------------------------- cost --
     def load(self, view: HumanView | None = None) -> float:
@@ -170,7 +180,7 @@ class SimHuman(SimulatedHuman):
         if step is None:  # nothing on the plan is what it says: misleading
             self.trust.proved_wrong()
             return
-        if not self.trust.follows(self._talk_rng):
+        if not self.trust.follows(self._advice_rng):
             self.ignored += 1
             return
         self.followed += 1
@@ -253,10 +263,11 @@ class SimHuman(SimulatedHuman):
         options = self.options(view)
         if not options:
             self.commit(view, None)
-            # Knowing to step out of the way while waiting is a skill too.
+            self.idle_ticks += 1
+            # Out of their depth, with nothing they know to do, people go and look around
+            # (the logs: they moved most on hard); the others wait out of the way.
             if self._pick_rng.random() < self.gap:
-                self.busy += self._ticks(MISTAKE_SECONDS)
-                self.idle_ticks += self._ticks(MISTAKE_SECONDS)
+                start_wander(self, view)
             return None
         me = view.state.chefs[view.chef].cell
         pick = min(options, key=lambda s: (s.status != Status.EMERGENCY,
@@ -269,7 +280,7 @@ class SimHuman(SimulatedHuman):
             self._start_mistake(view)
             return None
         self.commit(view, pick.id)
-        self.busy += self._ticks(DECIDE_SECONDS * (1 if routine else 1 + 3 * self.gap))
+        self.busy += self._ticks(DECIDE_SECONDS * (1 if routine else 1 + DECIDE_GAP * self.gap))
         unknown = frozenset(f for f in facts_of(pick, view.layout) if f.startswith("place:"))
         if not self.knowledge.knows(unknown):
             self.knowledge.learn(unknown)
@@ -277,14 +288,22 @@ class SimHuman(SimulatedHuman):
         return pick.id
 
     def _start_mistake(self, view: HumanView) -> None:
-        kind = start_mistake(self, view)
-        if kind == "idle":
-            self.busy += self._ticks(MISTAKE_SECONDS)
-            self.idle_ticks += self._ticks(MISTAKE_SECONDS)
+        start_mistake(self, view)
+
+    def _watch_robot(self, view: HumanView) -> None:
+        cell = view.state.chefs[view.layout.seats.other(view.chef)].cell
+        self.robot_still_ticks = self.robot_still_ticks + 1 if cell == self._robot_cell else 0
+        self._robot_cell = cell
 
     # --------------------------------------------------------------- act ---
     def act(self, view: HumanView) -> str:
+        action = self._act(view)
+        self.behaviour.note(action, view.tick, self.tick_s)
+        return action
+
+    def _act(self, view: HumanView) -> str:
         self.ticks += 1
+        self._watch_robot(view)
         if self._instruction is not None:
             self._take_in_instruction(view)
         self._after_suggestion(view)
@@ -328,10 +347,10 @@ class SimHuman(SimulatedHuman):
 
     def answer(self, message: RobotMessage, view: HumanView) -> str | None:
         if message.kind == "suggestion":
-            accept = self.trust.follows(self._talk_rng)
+            accept = self.trust.follows(self._advice_rng)
             if accept and view.graph is not None:
                 self._agreed = {s.id for s in view.graph.subtasks if s.preferred == "human"}
-            return self._talk_rng.choice(YES if accept else NO)
+            return self._advice_rng.choice(YES if accept else NO)
         if message.kind == "question":
             return self.answer_question(self._last_plain)
         return None
