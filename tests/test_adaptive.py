@@ -13,37 +13,44 @@ T = 0.5
 
 
 @pytest.mark.parametrize("human,llm,level", [
-    (0.3, 0.8, "superactive"),   # C_h < T, C_l > T: the robot closes the gap
-    (0.3, 0.3, "passive"),       # both below: frequent advice would mislead
-    (0.3, 0.45, "superactive"),  # an LLM a little short of T still instructs (llm_slack)
+    (0.3, 0.8, "superactive"),   # C_h < T, C_l strong: the robot closes the gap
+    (0.3, 0.3, "inactive"),      # C_h < T, C_l weak: late, wrong advice costs more than it gives
+    (0.3, 0.65, "inactive"),     # C_l above T but not strong: still a robot that misleads
     (0.55, 0.3, "inactive"),     # C_h > T, C_l < T: the human leads, nothing to add
-    (0.55, 0.65, "inactive"),    # C_h > T, C_l above T but not strong
     (0.55, 0.8, "superactive"),  # C_h > T, C_l strong: right instructions save decisions
 ])
 def test_the_rule_on_constructed_estimates(human, llm, level):
-    assert AdaptiveMode(llm_slack=0.1, strong=0.72).target(T, human, llm) == level
+    assert AdaptiveMode(strong=0.72).target(T, human, llm) == level
+
+
+def test_strong_must_also_clear_the_task():
+    hard = 0.85  # a kitchen harder than `strong`: the LLM must be above T itself
+    assert AdaptiveMode(strong=0.72).target(hard, 0.3, 0.8) == "inactive"
+    assert AdaptiveMode(strong=0.72).target(hard, 0.3, 0.9) == "superactive"
 
 
 def test_costly_talk_steps_the_level_down():
     assert AdaptiveMode().target(T, 0.3, 0.8, interruption=0.95) == "active"
-    assert AdaptiveMode().target(T, 0.3, 0.3, interruption=0.95) == "passive"
+    assert AdaptiveMode().target(T, 0.3, 0.3, interruption=0.95) == "inactive"
 
 
 def test_auto_start_takes_the_level_of_the_first_estimates():
     slow = {"task": 0.73, "human": 0.5, "llm": 0.68, "interruption": 0.3}
     fast = {**slow, "llm": 0.85}
-    easy = {**slow, "task": 0.21}
-    for stats, level in ((slow, "superactive"), (fast, "superactive"), (easy, "inactive")):
+    easy = {**fast, "task": 0.21}
+    for stats, level in ((slow, "inactive"), (fast, "superactive"), (easy, "superactive")):
         mode = AdaptiveMode()
         first = mode.observe(views(stats, range(1))[0])
         assert first is not None and (first.from_mode, first.to_mode) == ("adaptive", level)
 
 
 def test_hysteresis_needs_more_than_the_margin_to_flip_back():
-    mode = AdaptiveMode(margin=0.05, strong=0.9)
+    mode = AdaptiveMode(margin=0.05, strong=0.7)
     assert mode.target(T, 0.3, 0.8) == "superactive"
-    assert mode.target(T, 0.53, 0.8) == "superactive"  # above T, not by the margin
-    assert mode.target(T, 0.56, 0.8) == "inactive"
+    assert mode.target(T, 0.3, 0.67) == "superactive"  # below strong, not by the margin
+    assert mode.target(T, 0.3, 0.64) == "inactive"
+    assert mode.target(T, 0.3, 0.74) == "inactive"  # back above, not by the margin
+    assert mode.target(T, 0.3, 0.76) == "superactive"
 
 
 def views(stats: dict[str, float], ticks: range) -> list[ModeView]:
@@ -60,9 +67,11 @@ def test_observe_starts_waits_for_evidence_then_switches_once_it_holds():
     assert mode.current() == "superactive" and mode.shows_instruction(
         ModeView(tick=61, tick_seconds=0.25, ticks_total=240, new_human_assignment=True))
     # the dwell: an estimate swinging back at once does not switch again within 10 s
-    strong = {**weak, "human": 0.9}
-    later = [s for v in views(strong, range(60, 70)) if (s := mode.observe(v))]
+    wrong = {**weak, "llm": 0.3}
+    later = [s for v in views(wrong, range(60, 70)) if (s := mode.observe(v))]
     assert later == []
+    after = [s for v in views(wrong, range(70, 90)) if (s := mode.observe(v))]
+    assert [(s.from_mode, s.to_mode) for s in after] == [("superactive", "inactive")]
 
 
 def test_inactive_closes_the_chat():

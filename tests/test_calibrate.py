@@ -51,6 +51,21 @@ def test_figures_and_loss_reward_the_papers_pattern():
     assert rows[0][:2] == ("mean easy", "53.6") and any("NO" in r[3] for r in rows)
 
 
+def test_the_logs_still_share_is_a_target_in_the_loss():
+    targets = cal.load_targets()
+    assert targets.still == {"easy": 0.59, "medium": 0.46, "hard": 0.36}
+    assert "game logs" in targets.sections["still hard"]
+    like_people = {k: [targets.still[k[0]]] for k in paper_like()}
+    frozen = {k: [0.9] for k in paper_like()}
+    good = cal.figures(paper_like(), targets, like_people)
+    stiff = cal.figures(paper_like(), targets, frozen)
+    assert good.still == pytest.approx(targets.still) and stiff.still["hard"] == 0.9
+    assert cal.loss(good, targets) < cal.loss(stiff, targets)
+    assert cal.figures(paper_like(), targets).still == {}  # a model that does not report it
+    rows = {r[0]: r for r in cal.table(targets, good, None)}
+    assert rows["still share hard"][1:3] == ("0.36", "0.36")
+
+
 def test_the_fit_moves_only_its_knobs_and_lowers_the_loss():
     targets = cal.load_targets()
     start = PopulationSpec.model_validate({"params": {
@@ -82,7 +97,10 @@ def test_calibrate_runs_on_a_tiny_budget(tmp_path):
     fitted = load_population(out)
     assert fitted.fit is not None and fitted.fit["evaluations"] <= 2
     assert fitted.fit["llm"] == "degraded:rules" and fitted.fit["seed"] == 0
-    assert {r["figure"] for r in fitted.fit["table"]} >= {"mean easy", "ratio hard/easy"}
+    assert {r["figure"] for r in fitted.fit["table"]} >= {"mean easy", "ratio hard/easy",
+                                                         "still share hard"}
+    still = {r["figure"]: r["fit"] for r in fitted.fit["table"]}["still share easy"]
+    assert 0 <= float(still) <= 1  # the sim reports how still it stood
 
 
 def test_population_files_are_checked_and_used_by_eval(tmp_path):

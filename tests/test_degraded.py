@@ -76,3 +76,37 @@ def test_errors_are_injected_and_counted(kind):
     wrong = [always.call(kind, situation) for _ in range(5)]
     assert any(w.answer != right or w.record.fallback for w in wrong)
     assert sum(always.backend.injected.values()) >= 5
+
+
+def test_each_request_kind_has_its_own_random_stream():
+    """Common random numbers: the n-th assignment is as late and as wrong whatever else
+    was asked before it (a mode that suggests more does not shift the robot's luck)."""
+    from hrtml_core.reasoning.requests import Request
+
+    situation = start_situation("medium")
+
+    def assignments(extra_suggestions: int) -> list[tuple[float, str]]:
+        d = DegradedBackend("rules?wrong_assign=0.5&bad_advice=0.5&seed=4")
+        out = []
+        for _ in range(6):
+            for _ in range(extra_suggestions):
+                d.complete(Request(RequestKind.SUGGEST, None, situation))
+            done = d.complete(Request(RequestKind.ASSIGN, None, situation))
+            out.append((round(done.virtual_seconds, 6), done.answer.model_dump_json()))
+        return out
+
+    assert assignments(0) == assignments(3)
+    other_seed = DegradedBackend("rules?seed=5").complete(
+        Request(RequestKind.ASSIGN, None, situation)).virtual_seconds
+    assert other_seed != assignments(0)[0][0]
+
+
+def test_each_participant_gets_their_own_robot_luck():
+    from hrtml_core.evaluation.crn import seeded_backend
+
+    assert seeded_backend("degraded:rules", 7) == "degraded:rules?seed=7"
+    assert seeded_backend("degraded:rules?latency=1", 7) == "degraded:rules?latency=1&seed=7"
+    assert seeded_backend("degraded", 7) == "degraded:?seed=7"
+    assert seeded_backend("degraded:rules?seed=1", 7) == "degraded:rules?seed=1"  # explicit
+    assert seeded_backend("rules", 7) == "rules"
+    assert parse_spec(seeded_backend("degraded", 7).split(":", 1)[1])[1].seed == 7

@@ -11,7 +11,7 @@ from hrtml_core.graph.recipes import standard_subtasks
 from hrtml_core.kitchen import Event, EventKind, Kitchen, load_layout
 from hrtml_core.planning.costs import cost_table
 from hrtml_core.reasoning.caller import Reasoner
-from hrtml_core.reasoning.requests import RequestKind, Situation
+from hrtml_core.reasoning.requests import AssignmentAnswer, RequestKind, Situation
 
 
 class World:
@@ -35,6 +35,12 @@ class World:
         idx = self.manager.index(role)
         chefs = list(self.state.chefs)
         chefs[idx] = chefs[idx]._replace(held=item)
+        self.state = self.state._replace(chefs=tuple(chefs))
+
+    def place(self, role: str, cell: tuple[int, int]) -> None:
+        idx = self.manager.index(role)
+        chefs = list(self.state.chefs)
+        chefs[idx] = chefs[idx]._replace(cell=cell)
         self.state = self.state._replace(chefs=tuple(chefs))
 
     def assign(self):
@@ -114,6 +120,45 @@ def test_human_preferences_are_honoured():
     a = w.assign()
     assert a.human is not None and a.human.id in onion_gets
     assert a.robot is None or a.robot.id not in onion_gets
+
+
+def prefer_onions(w: World) -> list[int]:
+    ids = [s.id for s in w.graph.subtasks if s.name == "Get onion"]
+    w.graph.apply(SetNotes(ids=ids, notes="human prefers onions", preferred="human"))
+    return ids
+
+
+def test_a_preference_is_left_to_a_free_human_near_the_step():
+    w = World("hard")  # onions at the bottom of the left dead end
+    onions = prefer_onions(w)
+    w.place("robot", (1, 2))
+    w.place("human", (1, 1))  # as near the onions as the robot, give or take a step
+    a = w.assign()
+    assert a.robot is not None and a.robot.id not in onions and a.robot.item == "tomato"
+    assert a.human is not None and a.human.id in onions
+    assert a.instruction.startswith("Please get an onion")
+
+
+def test_a_free_human_far_from_the_step_does_not_hold_the_robot_up():
+    w = World("hard")
+    onions = prefer_onions(w)
+    w.place("robot", (1, 2))  # two steps from the onions
+    w.place("human", (7, 4))  # the far end of the tomato corridor
+    a = w.assign()
+    assert a.robot is not None and a.robot.id in onions  # the robot takes the near onion
+    assert a.human is not None and a.human.id != a.robot.id
+
+
+def test_a_busy_humans_preferred_step_is_the_robots_last_resort():
+    w = World("hard")
+    onions = prefer_onions(w)
+    w.place("robot", (1, 2))
+    w.place("human", (7, 4))
+    tomato = next(s for s in w.graph.ready() if s.item == "tomato")
+    w.manager.apply_assignment(w.graph, AssignmentAnswer(human_subtask=tomato.id),
+                               w.state, w.costs)
+    a = w.assign()  # the human is on the tomato: the robot may take a preferred onion
+    assert a.robot is not None and a.robot.id in onions
 
 
 def test_status_from_events_and_readiness():

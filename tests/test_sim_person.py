@@ -8,7 +8,9 @@ from dataclasses import replace
 import pytest
 from helpers import built_in_pm
 from hrtml_plugins.humans import GreedyHuman, SimHuman
+from hrtml_plugins.humans.behaviour import Behaviour
 from hrtml_plugins.humans.knowledge import Knowledge, Trust, facts_of, layout_facts
+from hrtml_plugins.humans.mistakes import YIELD_SECONDS
 from hrtml_plugins.humans.person import SLIP
 from hrtml_plugins.humans.phrasings import PHRASINGS
 from hrtml_plugins.humans.reading import find_step, read_instruction
@@ -65,7 +67,7 @@ def test_the_same_instruction_costs_a_sim_who_has_the_knowledge():
         return acts, expert.current, expert.lost_ticks
 
     alone, pick_alone, lost_alone = run(False)
-    told, pick_told, lost_told = run(True)
+    told, _pick_told, lost_told = run(True)
     assert pick_alone is not None  # it finds work by itself
     assert lost_told > lost_alone == 0  # reading the instruction is time it stands still
     assert told.count("stay") > alone.count("stay")
@@ -113,8 +115,8 @@ def test_advice_that_comes_to_nothing_lowers_trust_and_good_advice_raises_it():
 def test_reading_time_grows_with_length_and_load():
     lay, view = start_view("easy")
     sim = SimHuman(lay, lay.seats.human, 0, {**QUIET, "reading": 0.2})
-    short, long = "Okay.", "You could leave the onions on the counter at (2, 2) and I take " \
-        "them from there: about 4 steps less each time. Shall we do that?"
+    short, long = "Okay.", ("You could leave the onions on the counter at (2, 2) and I take "
+                            "them from there: about 4 steps less each time. Shall we do that?")
     assert sim.reading_ticks(long) > sim.reading_ticks(short) > 0
     hard = SimHuman(load_layout("hard"), lay.seats.human, 0,
                     {**QUIET, "reading": 0.2, "skill": 0.1})
@@ -155,6 +157,59 @@ def test_mistakes_grow_as_the_kitchen_outgrows_the_skill():
     weak_easy = SimHuman(easy, 0, 0, {"skill": 0.15})
     weak_hard = SimHuman(hard, 0, 0, {"skill": 0.15})
     assert SLIP < weak_easy.p_mistake < weak_hard.p_mistake
+
+
+def at(view, tick: int, human: tuple[int, int], robot: tuple[int, int]):
+    """The view at `tick` with the two chefs moved to these cells."""
+    chefs = list(view.state.chefs)
+    other = view.layout.seats.other(view.chef)
+    chefs[view.chef] = chefs[view.chef]._replace(cell=human, held=None)
+    chefs[other] = chefs[other]._replace(cell=robot)
+    return replace(view, tick=tick, state=view.state._replace(chefs=tuple(chefs)))
+
+
+def test_a_person_in_the_way_yields_once_the_robot_waits_on_them():
+    lay, view = start_view("hard")
+    sim = SimHuman(lay, lay.seats.human, 0, {**QUIET, "knowledge": 1.0, "skill": 1.0})
+    corridor = (4, 1)  # the junction above the pot's dead end
+    sim._errand = ("block", corridor, 100)
+    blocking = [still_in_the_way(sim, at(view, t, corridor, (3, 1))) for t in range(8)]
+    # they linger while the robot has only just stopped, then see it wait and move on
+    first_free = blocking.index(False)
+    assert 0 < first_free and not any(blocking[first_free:])
+    assert first_free * sim.tick_s >= YIELD_SECONDS
+
+
+def still_in_the_way(sim: SimHuman, view) -> bool:
+    """One tick; True while the person is still on their errand of standing in the way."""
+    sim.act(view)
+    return sim._errand is not None and sim._errand[0] == "block"
+
+
+def test_a_lost_person_walks_about_rather_than_standing():
+    lay, view = start_view("hard")
+    lost = SimHuman(lay, lay.seats.human, 2, {**QUIET, "knowledge": 0.0, "skill": 0.0})
+    acts, looking = [], 0
+    for t in range(60):
+        acts.append(lost.act(replace(view, tick=t)))
+        looking += lost._errand is not None and lost._errand[0] == "wander"
+    assert lost.current is None and lost.idle_ticks > 0  # nothing they know to do
+    assert looking > 20 and sum(a in ("up", "down", "left", "right") for a in acts) > 10
+    at_ease = SimHuman(lay, lay.seats.human, 2, {**QUIET, "knowledge": 0.0, "skill": 1.0})
+    for t in range(60):  # skill covers the kitchen: they wait out of the way instead
+        at_ease.act(replace(view, tick=t))
+        assert at_ease._errand is None
+
+
+def test_still_share_is_counted_over_the_logs_half_second_steps():
+    b = Behaviour()
+    for tick, action in enumerate(["stay", "stay", "up", "stay", "stay", "interact",
+                                   "stay", "stay"]):
+        b.note(action, tick, 0.25)
+    figures = b.figures()
+    assert figures["still_share"] == pytest.approx(2 / 4)  # windows (0,1) and (6,7)
+    assert figures["first_interact_s"] == pytest.approx(1.25)
+    assert figures["interacts_per_minute"] == pytest.approx(1 / (8 * 0.25 / 60))
 
 
 def test_pace_sets_how_often_a_key_is_pressed():

@@ -9,24 +9,25 @@ human's parameter), HRT-ML proposes:
     C_h < T, C_l < T  -> passive to active  (frequent advice would mislead)
     C_h > T, C_l > T  -> active              (peers, at a comfortable pace)
 
-hrtml's reading of it (`target`) keeps the two cases where the human is out of
-their depth and changes the two where they are not, after what the simulated
-study showed (docs/evaluation.md): proactive suggestions bind the robot to a
-division of labour that costs more than it gives, and talk to a partner who
-needs none costs their time; only a robot that is right saves them anything:
+hrtml's reading of it (`target`) is what the simulated study (docs/evaluation.md)
+supports. Whether talk pays depends first on whether the robot is right: with a
+robot whose reasoning is slow and often wrong (`--llm degraded:rules`, the study's
+condition) every level that talks lost to inactive on every layout, even for people
+out of their depth (C_h < T), because late and wrong instructions and suggestions
+cost them more than their own mistakes; with a robot that is right and on time
+(plain `rules`) superactive was best on every layout, for capable people too, since
+its instructions save them decisions. So:
 
-- C_h < T: superactive when C_l > T - `llm_slack` (the robot closes the gap),
-  else passive (frequent advice would mislead);
-- C_h > T: superactive when C_l is above `strong` (and T): its answers valid, on
-  time and carried out, its instructions save even a capable partner decisions;
-  else inactive (the human leads; the robot has nothing to add);
+- C_l above `strong` (and above T): superactive, the robot closes whatever gap there is;
+- otherwise inactive: the human leads, and the robot works without words;
 - talk that costs this person much (the interruption estimate above
   `interruption_limit`: they stand still after most messages) steps the level
   down one (superactive -> active -> passive).
 
-`llm_slack` lets an LLM a little below T still instruct: an instruction that is
-right most of the time still beats the person's own mistakes when they are out
-of their depth.
+C_h is still estimated and reported with every switch (`reason`), and T enters as
+the floor of `strong`, but neither moves the level by itself: in the simulation the
+person's capability estimate within a trial (0.3-0.6 at 10 s) did not tell apart the
+people whom advice helped from those it cost (docs/evaluation.md).
 
 Decisions are per participant and per trial: it starts at `start` (`auto`: the
 level the rule gives on the first tick, from T, the priors and the first calls:
@@ -65,15 +66,14 @@ class AdaptiveMode:
     name = "adaptive"
 
     def __init__(self, every_seconds: float = 20.0, margin: float = 0.03,
-                 llm_slack: float = 0.1, settle_seconds: float = 2.0,
+                 settle_seconds: float = 2.0,
                  dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
-                 interruption_limit: float = 0.9, strong: float = 0.72,
+                 interruption_limit: float = 0.9, strong: float = 0.73,
                  start: str = AUTO) -> None:
         if start not in (*LEVELS, AUTO):
             raise ValueError(f"start must be one of {(*LEVELS, AUTO)}, not {start!r}")
         self.every_seconds = every_seconds
         self.margin = margin
-        self.llm_slack = llm_slack
         self.strong = strong
         self.settle_seconds = settle_seconds
         self.dwell_seconds = dwell_seconds
@@ -84,7 +84,6 @@ class AdaptiveMode:
             InactiveMode, PassiveMode, ActiveMode, SuperactiveMode)}
         self._current: str | None = None
         self._human_above: bool | None = None
-        self._llm_above: bool | None = None
         self._strong: bool | None = None
         self._costly: bool | None = None
         self._candidate: str | None = None
@@ -113,13 +112,9 @@ class AdaptiveMode:
         """The level for these estimates (keeps the hysteresis state between calls)."""
         m = self.margin
         self._human_above = _above(self._human_above, human, task, m)
-        self._llm_above = _above(self._llm_above, llm, task - self.llm_slack, m)
         self._strong = _above(self._strong, llm, max(task, self.strong), m)
         self._costly = _above(self._costly, interruption, self.interruption_limit, m)
-        if not self._human_above:
-            goal = "superactive" if self._llm_above else "passive"
-        else:
-            goal = "superactive" if self._strong else "inactive"
+        goal = "superactive" if self._strong else "inactive"
         if self._costly:
             goal = {"superactive": "active", "active": "passive"}.get(goal, goal)
         return goal

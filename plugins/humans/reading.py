@@ -45,9 +45,9 @@ def read_instruction(text: str) -> Intent | None:
         return Intent(TaskType.MOVING, None, cell)
     if "start cooking" in lower:
         return Intent(TaskType.OPERATING, None, cell)
-    if lower.startswith("please get") or lower.startswith("please take"):
+    if lower.startswith(("please get", "please take")):
         return Intent(TaskType.GETTING, "soup" if "take the soup" in lower else item, cell)
-    if lower.startswith("please put") or lower.startswith("please serve"):
+    if lower.startswith(("please put", "please serve")):
         return Intent(TaskType.PUTTING, "soup" if "serve" in lower else item, cell)
     return None
 

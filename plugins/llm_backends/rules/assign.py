@@ -20,13 +20,14 @@ from hrtml_core.reasoning.requests import AssignmentAnswer, Situation
 _FAR = 10_000
 
 
-def _rank(s: Subtask, who: str, cost: int | None) -> tuple:
+def _rank(s: Subtask, who: str, cost: int | None, claimed: bool) -> tuple:
+    """`claimed`: the other chef's preference still holds for this step (deference.py)."""
     emergency_for_me = s.status == Status.EMERGENCY and (s.preferred in (None, who)
                                                          or s.assignee == who)
     return (
         not emergency_for_me,
         s.soup,                           # the soup on the stove before the next one
-        s.preferred not in (None, who),  # someone else prefers it: only if nothing else
+        claimed,                          # someone else prefers it: only if nothing else
         s.preferred != who,               # I prefer it (or the human said I should)
         -s.priority,
         _FAR if cost is None else cost,
@@ -59,9 +60,12 @@ def pick(situation: Situation, who: str, exclude: set[int]) -> Subtask | None:
         cost = cost_from(s, chef.cell, situation.costs)
         if cost is None:
             continue
-        if who == "robot" and leave_to_human(s, situation, cost):
-            continue  # the human prefers it and is free and near enough to do it
-        key = _rank(s, who, cost)
+        claimed = s.preferred not in (None, who)
+        if who == "robot" and s.preferred == "human" and "human" in situation.free:
+            if leave_to_human(s, situation, cost):
+                continue  # the human prefers it and is free and near enough to do it
+            claimed = False  # free but far: waiting for them would hold the soup up
+        key = _rank(s, who, cost, claimed)
         if best_key is None or key < best_key:
             best, best_key = s, key
     return best

@@ -10,8 +10,9 @@ against the team's progress, one step at a time:
 - the human is **free and near** the step (they reach it within `WAIT_FACTOR` times
   the robot's cost plus `SLACK_TICKS`): the robot leaves it to them, whatever else
   it has to do. This is what the person asked, and it costs the team little;
-- the human is **free but far** from it: the robot takes it, since waiting for them
-  would hold up the soup for longer than the preference is worth;
+- the human is **free but far** from it: the robot takes it as it would any step,
+  since waiting for them would hold up the soup for longer than the preference is
+  worth;
 - the human is **busy** with another step: the robot may take it, after every other
   step of the same soup (`assign._rank`), so the current soup is not left waiting
   for the human to come back.
