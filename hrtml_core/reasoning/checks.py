@@ -52,7 +52,8 @@ def _check_classification(answer: Classification, s: Situation) -> list[str]:
     return []
 
 
-def takeable(s: Situation, who: str, exclude: set[int]) -> list[tuple[Subtask, int]]:
+def takeable(s: Situation, who: str, exclude: set[int], *,
+             preferences: bool = True) -> list[tuple[Subtask, int]]:
     """The ready subtasks `who` may take now, each with its cost from the chef's cell.
 
     The Manager's rules of who may take what: not one given to the other chef (or in
@@ -60,7 +61,9 @@ def takeable(s: Situation, who: str, exclude: set[int]) -> list[tuple[Subtask, i
     prefers while it is free, only what the chef can do with what it holds and can
     reach, and the robot starts the next soup only while the other chef carries this one.
     The rules backend picks from these; an answer that gives nobody anything while one
-    of them exists for a free chef is refused.
+    of them exists for a free chef is refused. `preferences=False` keeps the steps the
+    other chef prefers while free: the rules backend weighs those against the team's
+    progress itself (its deference rule).
     """
     graph = s.graph
     if graph is None:
@@ -78,7 +81,7 @@ def takeable(s: Situation, who: str, exclude: set[int]) -> list[tuple[Subtask, i
             continue
         if node.status == Status.EMERGENCY and node.preferred not in (None, who):
             continue
-        if node.preferred not in (None, who) and node.preferred in s.free:
+        if preferences and node.preferred not in (None, who) and node.preferred in s.free:
             continue
         if not feasible(node, chef.held, s.layout):
             continue

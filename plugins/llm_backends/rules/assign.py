@@ -3,10 +3,14 @@
 1. never the same subtask to both chefs; 2. emergencies first; 3. keep the
 robot busy rather than wait for the human; 4. higher priority first, then
 lower cost; with the type constraints of what each chef holds, and the
-human's preferences (a subtask the human prefers is left for the human).
+human's preferences, weighed against the team's progress (deference.py): a step
+the human prefers is left to a free human who is near it, taken by the robot
+when the human is far from it or busy with another step.
 """
 
 from __future__ import annotations
+
+from hrtml_plugins.llm_backends.rules.deference import leave_to_human
 
 from hrtml_core.graph.subtask import Status, Subtask
 from hrtml_core.reasoning.checks import takeable
@@ -16,13 +20,14 @@ from hrtml_core.reasoning.requests import AssignmentAnswer, Situation
 _FAR = 10_000
 
 
-def _rank(s: Subtask, who: str, cost: int | None) -> tuple:
+def _rank(s: Subtask, who: str, cost: int | None, claimed: bool) -> tuple:
+    """`claimed`: the other chef's preference still holds for this step (deference.py)."""
     emergency_for_me = s.status == Status.EMERGENCY and (s.preferred in (None, who)
                                                          or s.assignee == who)
     return (
         not emergency_for_me,
         s.soup,                           # the soup on the stove before the next one
-        s.preferred not in (None, who),  # someone else prefers it: only if nothing else
+        claimed,                          # someone else prefers it: only if nothing else
         s.preferred != who,               # I prefer it (or the human said I should)
         -s.priority,
         _FAR if cost is None else cost,
@@ -32,10 +37,19 @@ def _rank(s: Subtask, who: str, cost: int | None) -> tuple:
 
 def pick(situation: Situation, who: str, exclude: set[int]) -> Subtask | None:
     """The best open subtask for one chef, or None."""
-    options = takeable(situation, who, exclude)
-    if not options:
-        return None
-    return min(options, key=lambda option: _rank(option[0], who, option[1]))[0]
+    # The robot sees the steps a free human prefers too: it weighs them (deference.py).
+    options = takeable(situation, who, exclude, preferences=who == "human")
+    best, best_key = None, None
+    for node, cost in options:
+        claimed = node.preferred not in (None, who)
+        if who == "robot" and node.preferred == "human" and "human" in situation.free:
+            if leave_to_human(node, situation, cost):
+                continue  # the human prefers it and is free and near enough to do it
+            claimed = False  # free but far: waiting for them would hold the soup up
+        key = _rank(node, who, cost, claimed)
+        if best_key is None or key < best_key:
+            best, best_key = node, key
+    return best
 
 
 def assign(situation: Situation) -> AssignmentAnswer:
