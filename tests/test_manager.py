@@ -155,7 +155,7 @@ def test_a_busy_humans_preferred_step_is_the_robots_last_resort():
     w.place("robot", (1, 2))
     w.place("human", (7, 4))
     tomato = next(s for s in w.graph.ready() if s.item == "tomato")
-    w.manager.apply_assignment(w.graph, AssignmentAnswer(human_subtask=tomato.id),
+    w.manager.apply_assignment(w.graph, AssignmentAnswer(robot_subtask=None, human_subtask=tomato.id),
                                w.state, w.costs)
     a = w.assign()  # the human is on the tomato: the robot may take a preferred onion
     assert a.robot is not None and a.robot.id in onions
