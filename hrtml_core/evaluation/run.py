@@ -27,6 +27,7 @@ from hrtml_core.evaluation.executor import (
     TrialExecutor,
     build_executor,
 )
+from hrtml_core.evaluation.crn import seeded_backend
 from hrtml_core.evaluation.metrics import INITIAL_MODE, READING_TICKS
 from hrtml_core.evaluation.plan import EvalError, TrialSpec
 from hrtml_core.evaluation.results import TrialClaimed, TrialResult
@@ -194,6 +195,11 @@ def open_session(spec: TrialSpec, pm: HrtmlPluginManager,
                            backend=spec.backend, planner=spec.planner, human=spec.human,
                            participant=spec.participant, seed=spec.seed,
                            seconds=spec.seconds)
+    seeded = seeded_backend(spec.backend, spec.seed)
+    if backend is None and seeded != spec.backend:  # each participant meets their own luck
+        from hrtml_core.reasoning.select import resolve_backend
+
+        backend = resolve_backend(seeded, pm)
     target = make_sink(human) if make_sink is not None else None
     session = Session(config, human, pm=pm, sink=target, layout=layout, backend=backend)
     initial = session.mode.current()
