@@ -12,6 +12,13 @@ from hrtml_core.cli import make_app
 runner = CliRunner()
 
 
+def assert_one_error_line(result, says: str) -> None:
+    """Exit 2 and one `error:` line that says what was wrong."""
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert lines == [lines[0]] and lines[0].startswith("error: ") and says in lines[0], lines
+
+
 @pytest.mark.parametrize(("args", "says"), [
     (["--participants", "0"], "--participants must be 1 to"),
     (["--participants", "99999999999999999999"], "--participants"),
@@ -30,9 +37,7 @@ runner = CliRunner()
 def test_bad_eval_options_are_one_line_before_any_trial(tmp_path: Path, args, says) -> None:
     db = tmp_path / "x.db"
     result = runner.invoke(make_app(), ["eval", "--db", str(db), "--quiet", *args])
-    assert result.exit_code == 2, result.output
-    lines = [line for line in result.output.splitlines() if line.strip()]
-    assert lines == [lines[0]] and lines[0].startswith("error: ") and says in lines[0], lines
+    assert_one_error_line(result, says)
     assert not db.exists()  # nothing was started
 
 
@@ -131,9 +136,7 @@ def test_local_models_run_one_worker_unless_told(monkeypatch) -> None:
 def test_bad_calibrate_options_are_one_line_like_eval(tmp_path: Path, args, says) -> None:
     out = tmp_path / "fitted.json"
     result = runner.invoke(make_app(), ["calibrate", "--quiet", "--out", str(out), *args])
-    assert result.exit_code == 2, result.output
-    lines = [line for line in result.output.splitlines() if line.strip()]
-    assert lines == [lines[0]] and lines[0].startswith("error: ") and says in lines[0], lines
+    assert_one_error_line(result, says)
     assert not out.exists()
 
 
