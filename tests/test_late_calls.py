@@ -9,6 +9,7 @@ fallback flag kept) or ``cancelled`` (still running when the trial ended).
 from __future__ import annotations
 
 import threading
+import time
 
 import pytest
 from helpers import built_in_pm
@@ -69,17 +70,20 @@ def test_a_slow_backend_has_every_call_it_answered_in_the_store(tmp_path, broken
 
 
 class Stuck(Backend):
-    """Answers everything at once but assignments, which wait until released."""
+    """Answers everything at once but one kind, which waits until released."""
 
     name = "stuck"
 
-    def __init__(self) -> None:
+    def __init__(self, kind: RequestKind = RequestKind.ASSIGN) -> None:
         self.rules = RulesBackend()
+        self.kind = kind
         self.release = threading.Event()
+        self.answered = threading.Event()
 
     def complete(self, request: Request) -> Completion:
-        if request.kind == RequestKind.ASSIGN:
+        if request.kind == self.kind:
             self.release.wait(30)
+            self.answered.set()
         return self.rules.complete(request)
 
 
@@ -98,6 +102,30 @@ def test_a_call_still_running_when_a_wall_clock_trial_ends_is_recorded_cancelled
     assert [c.kind for c in cancelled] == ["assign"]
     assert not cancelled[0].fallback and "still running" in cancelled[0].error
     assert summary.calls == len(calls)
+    store.close()
+
+
+def test_a_suggestion_that_answers_after_the_end_is_recorded_once(tmp_path):
+    """A suggestion records its own call when it answers; one still running at the end is
+    recorded cancelled then, and its answer, coming later, adds nothing: no second row,
+    no extra tick."""
+    backend = Stuck(RequestKind.SUGGEST)
+    store = Store(tmp_path / "s.db")
+    session = Session(SessionConfig(layout="easy", mode="active", seconds=1.0,
+                                    suggest_every=0.25, virtual_clock=False),
+                      ScriptedHuman(), pm=built_in_pm(), sink=store, backend=backend)
+    try:
+        summary = session.run()
+    finally:
+        backend.release.set()
+    assert backend.answered.wait(10)
+    time.sleep(0.3)  # let the suggestion's thread finish its bookkeeping
+    calls = store.backend_calls(summary.trial_id)
+    suggests = [c for c in calls if c.kind == "suggest"]
+    assert [c.outcome for c in suggests] == ["cancelled"]
+    assert summary.calls == session.calls == len(calls)  # the late answer added nothing
+    ticks = store.ticks(summary.trial_id)
+    assert len(ticks) == summary.ticks == session.ticks_total
     store.close()
 
 

@@ -116,6 +116,8 @@ class Session(Dialogue):
         self._new_human_assignment = False
         self._wait_polls = 0
         self._started_at = time.perf_counter()
+        self._calls_closed = False
+        """Set once the trial's calls are accounted for (`_close_calls`)."""
         self._instruction_by = ""
         """Who answered the assignment behind the current instruction."""
 
@@ -151,6 +153,9 @@ class Session(Dialogue):
         return replace(situation, graph=situation.graph.copy())
 
     def _note_call(self, record: CallRecord) -> None:
+        if self._calls_closed:  # a call beside the loop ending after the trial: already
+            log.debug("%s answered after the trial ended: recorded as cancelled", record.kind)
+            return  # recorded, as cancelled, by `_close_calls`
         self.calls += 1
         self.fallbacks += int(record.fallback)
         self._log.calls.append(record)
@@ -369,6 +374,7 @@ class Session(Dialogue):
         running), so every call sent is recorded and its fallback counted."""
         for record in self.runner.close(self.state.timestep):
             self._note_call(record)
+        self._calls_closed = True
 
     def _write_leftovers(self) -> None:
         """A trial that ended before its last tick (aborted, abandoned) writes the calls
