@@ -81,6 +81,33 @@ def test_an_answer_without_its_fields_is_refused_then_replaced_and_counted(kind,
         Reasoner(RulesBackend()).prepare(kind, sample_situation(kind, "easy", 1))).answer
 
 
+@pytest.mark.parametrize(("kind", "text", "says"), [
+    (RequestKind.ASSIGN, '{"robot_subtask": true, "human_subtask": null}', "not true or false"),
+    (RequestKind.ASSIGN, '{"robot_subtask": 1.5, "human_subtask": null}', "integer"),
+    (RequestKind.ASSIGN, '{"robot_subtask": NaN, "human_subtask": null}', "finite"),
+    (RequestKind.ASSIGN, '{"robot_subtask": -1, "human_subtask": null}', "does not exist"),
+    (RequestKind.ASSIGN, '{"robot_subtask": 0, "human_subtask": 0}', "same subtask"),
+    (RequestKind.ASSIGN, "[" * 5000 + "]" * 5000, "Invalid JSON"),
+    (RequestKind.JUDGE, '{"finished_subtask_ids": [true]}', "not true or false"),
+    (RequestKind.JUDGE, '{"finished_subtask_ids": [1, 1]}', "listed more than once"),
+    (RequestKind.JUDGE, '{"finished_subtask_ids": "1"}', "valid array"),
+    (RequestKind.CLASSIFY, '{"query_type": true}', "not true or false"),
+    (RequestKind.CLASSIFY, '{"query_type": "1"}', "0, 1, 2 or 3"),
+    (RequestKind.CLASSIFY, '{"query_type": 0, "question": "  "}', "clarifying question"),
+    (RequestKind.REVISE, '{"reply": " ", "revisions": []}', "'reply' is empty"),
+    (RequestKind.SUGGEST, ('{"coordinator_suggestion": "", "preference_suggestion": "", '
+                          '"revisions": []}'), "the suggestion is empty"),
+    (RequestKind.GENERATE_GRAPH, '{"subtasks": []}', "serves the soup"),
+])
+def test_answers_that_say_nothing_or_the_wrong_thing_are_refused(kind, text, says):
+    """A table of wrong answers seen from models (or one step from them): each is
+    refused with a reason the model is shown, and the rules answer instead."""
+    result = Reasoner(Answers(text), fallback=RulesBackend()).call(
+        kind, sample_situation(kind, "easy", 1))
+    assert result.record.fallback and result.record.outcome == "invalid"
+    assert says in result.record.error, result.record.error
+
+
 @pytest.mark.parametrize("kind", list(RequestKind))
 def test_an_unknown_field_beside_valid_ones_is_refused(kind):
     answer = rules_answer(kind) | {"confidence": "very"}

@@ -124,17 +124,33 @@ def _check_assignment(answer: AssignmentAnswer, s: Situation) -> list[str]:
 
 
 def _check_status(answer: StatusAnswer, s: Situation) -> list[str]:
+    ids = answer.finished_subtask_ids
+    twice = sorted({i for i in ids if ids.count(i) > 1})
+    problems = [f"subtask {i} is listed more than once" for i in twice]
     if s.graph is None:
-        return []
-    return [f"subtask {i} does not exist" for i in answer.finished_subtask_ids
-            if i not in s.graph]
+        return problems
+    return problems + [f"subtask {i} does not exist" for i in dict.fromkeys(ids)
+                       if i not in s.graph]
+
+
+def _check_revision(answer: RevisionAnswer, s: Situation) -> list[str]:
+    blank = [] if answer.reply.strip() else [("'reply' is empty: say one short sentence "
+                                             "back to the human")]
+    return blank + _check_revisions(answer.revisions, s)
+
+
+def _check_suggestion(answer: SuggestionAnswer, s: Situation) -> list[str]:
+    said = answer.coordinator_suggestion.strip() or answer.preference_suggestion.strip()
+    blank = [] if said else [("the suggestion is empty: say what you suggest in "
+                             "'coordinator_suggestion'")]
+    return blank + _check_revisions(answer.revisions, s)
 
 
 CHECKS: dict[RequestKind, Callable[[BaseModel, Situation], list[str]]] = {
     RequestKind.GENERATE_GRAPH: _check_graph,
     RequestKind.CLASSIFY: _check_classification,
-    RequestKind.REVISE: lambda a, s: _check_revisions(a.revisions, s),
-    RequestKind.SUGGEST: lambda a, s: _check_revisions(a.revisions, s),
+    RequestKind.REVISE: _check_revision,
+    RequestKind.SUGGEST: _check_suggestion,
     RequestKind.ASSIGN: _check_assignment,
     RequestKind.JUDGE: _check_status,
 }

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 
 from hrtml_core.graph.revisions import Revision
 from hrtml_core.graph.subtask import Role, Subtask
@@ -36,6 +36,16 @@ class RequestKind(StrEnum):
 
 # ------------------------------------------------------------ responses ----
 
+def _not_a_bool(value: Any) -> Any:
+    """JSON's true and false are not numbers (pydantic would read true as 1)."""
+    if isinstance(value, bool):
+        raise ValueError("expected a number, not true or false")  # noqa: TRY004 - pydantic reports ValueError
+    return value
+
+
+Number = Annotated[int, BeforeValidator(_not_a_bool)]
+"""An id or a label in an answer: an integer (``"3"`` is read as 3), never a boolean."""
+
 class Answer(BaseModel):
     """What every answer shares: unknown fields are refused, and a field whose absence
     would stand for a decision (assign nobody, nothing finished, no change) is required,
@@ -58,7 +68,7 @@ class Classification(Answer):
     `question` is a short clarifying question for the human; the game check asks for it).
     """
 
-    query_type: Literal[0, 1, 2, 3]
+    query_type: Annotated[Literal[0, 1, 2, 3], BeforeValidator(_not_a_bool)]
     question: str = Field(default="", max_length=200)
 
 
@@ -85,15 +95,15 @@ class AssignmentAnswer(Answer):
     by the game check.
     """
 
-    robot_subtask: int | None
-    human_subtask: int | None
+    robot_subtask: Number | None
+    human_subtask: Number | None
     instruction: str = Field(default="", max_length=200)
 
 
 class StatusAnswer(Answer):
     """Answer to JUDGE: which subtasks the last interacts finished (``[]``: none)."""
 
-    finished_subtask_ids: list[int] = Field(max_length=20)
+    finished_subtask_ids: list[Number] = Field(max_length=20)
 
 
 RESPONSE_MODELS: dict[RequestKind, type[BaseModel]] = {

@@ -203,7 +203,7 @@ def _revise(s: Situation) -> Schema:
     least = 1 if s.query_type in (2, 3) and ops else 0
     most = 2 if s.query_type == 2 else 1  # one structural change: new ids cannot clash
     revisions = array(one_of(ops), least, most) if ops else const([])
-    return obj(revisions=revisions, reply=text())
+    return obj(revisions=revisions, reply=text(required=True))  # the robot answers something
 
 
 def _suggest(s: Situation) -> Schema:
@@ -211,8 +211,8 @@ def _suggest(s: Situation) -> Schema:
     if s.graph is not None and s.graph.subtasks:
         ops.append(_notes_op([n.id for n in s.graph.subtasks]))
     revisions = array(one_of(ops), 0, 2) if ops else const([])
-    return obj(coordinator_suggestion=text(), preference_suggestion=text(),
-               revisions=revisions)
+    return obj(coordinator_suggestion=text(required=True), preference_suggestion=text(),
+               revisions=revisions)  # a suggestion says something
 
 
 def _step(s: Situation, sid: int, task_type: TaskType, item: str | None,
