@@ -106,16 +106,17 @@ def test_llm_check_gives_the_error_eval_gives(tmp_path: Path, monkeypatch, spec:
 
 
 def test_local_models_run_one_worker_unless_told(monkeypatch) -> None:
-    from hrtml_core.cli.eval import _one_model_per_worker
+    from hrtml_core.cli.common import one_model_per_worker
     from hrtml_core.plugins import get_plugin_manager
 
     pm = get_plugin_manager()
-    assert _one_model_per_worker("local", pm) and _one_model_per_worker("local+rules", pm)
-    assert not _one_model_per_worker("rules", pm)
-    assert not _one_model_per_worker("openai/gpt-4o", pm)
-    shown = runner.invoke(make_app(), ["eval", "--help"], env={"COLUMNS": "300"}).output
-    help_text = " ".join(shown.replace("│", " ").split())
-    assert "but 1 for --llm local and local+rules" in help_text
+    assert one_model_per_worker("local", pm) and one_model_per_worker("local+rules", pm)
+    assert not one_model_per_worker("rules", pm)
+    assert not one_model_per_worker("openai/gpt-4o", pm)
+    for command, says in (("eval", "but 1 for --llm local and local+rules"),
+                          ("calibrate", "1 for --llm local and local+rules")):
+        shown = runner.invoke(make_app(), [command, "--help"], env={"COLUMNS": "300"}).output
+        assert says in " ".join(shown.replace("│", " ").split()), command
 
 
 # ------------------------------------------------------- hrtml calibrate ----

@@ -20,6 +20,7 @@ from hrtml_core.cli.common import (
     MAX_PARTICIPANTS,
     bad_trial_options,
     fail,
+    one_model_per_worker,
     plugin_manager,
     too_short,
 )
@@ -68,7 +69,8 @@ def calibrate_command(
     seconds: Annotated[float | None, typer.Option(
         "--seconds", help="Trial length. (default: the layouts' own, 60 s)")] = None,
     workers: Annotated[int | None, typer.Option(
-        "--workers", help="Worker processes. (default: the number of CPUs)")] = None,
+        "--workers", help="Worker processes. (default: the number of CPUs; 1 for --llm local "
+        "and local+rules, which run a model in each worker)")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q")] = False,
 ) -> None:
     """Fit the population's parameter distributions to the study's published figures."""
@@ -102,7 +104,7 @@ def calibrate_command(
         chosen = cal.parse_knobs(knobs, spec) if knobs else list(cal.DEFAULT_KNOBS)
     except (HrtmlError, ValueError) as error:
         raise fail(error) from None
-    n_workers = workers or default_workers()
+    n_workers = workers or (1 if one_model_per_worker(llm, pm) else default_workers())
     began = time.perf_counter()
 
     def evaluate(candidate, on_seed=seed, n=participants):

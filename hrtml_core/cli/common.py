@@ -7,7 +7,7 @@ is imported here), which keeps ``hrtml --help`` fast.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -19,6 +19,18 @@ EXIT_USER_ERROR = 2
 
 MAX_PARTICIPANTS = 10_000
 MAX_WORKERS = 64
+
+
+LOCAL_MODEL_BACKENDS = frozenset({"local", "local+rules"})
+"""Backends that run a model in the worker's own process (llama.cpp): one worker by
+default, since each would load its own copy and compete for the same cores."""
+
+
+def one_model_per_worker(llm: str, pm: Any) -> bool:
+    """Whether `--llm` runs its own model in every worker (then the default is one)."""
+    from hrtml_core.reasoning.select import choose
+
+    return choose(llm, pm).name in LOCAL_MODEL_BACKENDS
 
 
 def bad_trial_options(participants: int, seconds: float | None, workers: int | None,
@@ -89,6 +101,18 @@ QueryOpt = Annotated[int, typer.Option(
     help="For revise_graph: the query type (1 structure, 2 preference, 3 temporary).")]
 
 
-__all__ = ["EXIT_USER_ERROR", "MAX_PARTICIPANTS", "MAX_WORKERS", "LayoutOpt", "LlmOpt",
-           "PromptsOpt", "QueryOpt", "bad_trial_options", "fail", "plugin_manager",
-           "too_short"]
+__all__ = [
+    "EXIT_USER_ERROR",
+    "LOCAL_MODEL_BACKENDS",
+    "MAX_PARTICIPANTS",
+    "MAX_WORKERS",
+    "LayoutOpt",
+    "LlmOpt",
+    "PromptsOpt",
+    "QueryOpt",
+    "bad_trial_options",
+    "fail",
+    "one_model_per_worker",
+    "plugin_manager",
+    "too_short",
+]

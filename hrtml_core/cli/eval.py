@@ -19,6 +19,7 @@ from hrtml_core.cli.common import (
     MAX_WORKERS,
     bad_trial_options,
     fail,
+    one_model_per_worker,
     plugin_manager,
     too_short,
 )
@@ -138,7 +139,7 @@ def eval_command(
         if read_only:
             raise fail(read_only)
         _check_backend(llm, pm)
-        if workers is None and _one_model_per_worker(llm, pm):
+        if workers is None and one_model_per_worker(llm, pm):
             workers = 1
             typer.echo(f"workers: 1 (--llm {printable(llm)} runs its own model in each "
                        "worker; give --workers to run more)", err=True)
@@ -170,17 +171,6 @@ def eval_command(
                    err=True)
     if run.failed:
         raise typer.Exit(1)
-
-
-LOCAL_MODEL_BACKENDS = frozenset({"local", "local+rules"})
-"""Backends that run a model in the worker's own process (llama.cpp): one worker by
-default, since each would load its own copy and compete for the same cores."""
-
-
-def _one_model_per_worker(llm: str, pm: Any) -> bool:
-    from hrtml_core.reasoning.select import choose
-
-    return choose(llm, pm).name in LOCAL_MODEL_BACKENDS
 
 
 def _read_only(db: Path) -> str | None:
