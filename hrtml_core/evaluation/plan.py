@@ -62,6 +62,10 @@ class TrialSpec:
     params: dict[str, Any] | None = None
     order: int = 0
     """Its place in the participant's randomized sequence (0 first)."""
+    experience: int | None = None
+    """Trials the participant played before their first one on this layout: what a
+    learning human model is told (`build_human`), the same for every mode of the layout,
+    so the modes meet the same person (common random numbers). None: `order`."""
     source: str = ""
     """Where to load the layout from (a built-in name or a file); `layout` is its name."""
 
@@ -73,7 +77,7 @@ class TrialSpec:
 
     def extra(self) -> dict[str, Any]:
         """What the store keeps with the trial besides its key (`TrialInfo.extra["eval"]`)."""
-        return {"order": self.order, "params": self.params}
+        return {"order": self.order, "experience": self.experience, "params": self.params}
 
 
 def derive_seed(*parts: object) -> int:
@@ -141,11 +145,16 @@ def plan_trials(layouts: Sequence[str], modes: Sequence[str], people: Sequence[P
             layout.trial.seconds)
     plan: list[TrialSpec] = []
     for person in people:
-        for order, (source, mode) in enumerate(trial_order(person, layouts, modes, seed)):
+        scenarios = trial_order(person, layouts, modes, seed)
+        first: dict[str, int] = {}
+        for order, (source, _) in enumerate(scenarios):
+            first.setdefault(source, order)
+        for order, (source, mode) in enumerate(scenarios):
             plan.append(TrialSpec(layout=names[source], mode=mode, human=person.model,
                                   participant=person.id, seed=person.seed,
                                   seconds=lengths[source], backend=backend, planner=planner,
-                                  params=person.params, order=order, source=source))
+                                  params=person.params, order=order,
+                                  experience=first[source], source=source))
     return plan
 
 

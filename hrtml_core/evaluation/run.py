@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from hrtml_core.evaluation.crn import seeded_backend
 from hrtml_core.evaluation.executor import (
     DEFAULT_EXECUTOR,
     EvalJob,
@@ -27,7 +28,6 @@ from hrtml_core.evaluation.executor import (
     TrialExecutor,
     build_executor,
 )
-from hrtml_core.evaluation.crn import seeded_backend
 from hrtml_core.evaluation.metrics import INITIAL_MODE, READING_TICKS
 from hrtml_core.evaluation.plan import EvalError, TrialSpec
 from hrtml_core.evaluation.results import TrialClaimed, TrialResult
@@ -169,12 +169,21 @@ def _run_in_worker(spec: TrialSpec) -> TrialResult:
 
 
 def build_human(spec: TrialSpec, layout: Any, pm: HrtmlPluginManager) -> Any:
-    """The human source for a trial, from the `human_model` registry."""
+    """The human source for a trial, from the `human_model` registry.
+
+    A model that learns across a participant's trials (`experience_param`) is told
+    `spec.experience`: the trials before the participant's *first* one on this layout,
+    the same for all the layout's modes. The study randomised the order so that learning
+    balances out over people; a simulation can instead hold it equal between the modes
+    being compared (common random numbers), which removes most of the noise from the
+    paired adaptive-minus-best difference while layouts still meet people at different
+    points of their sequence."""
     factory = pm.registry("human_model").get(spec.human)
     params = spec.params
     experience = getattr(factory, "experience_param", None)
     if isinstance(experience, str):  # the model learns across a participant's trials
-        params = {**(params or {}), experience: spec.order}
+        seen = spec.order if spec.experience is None else spec.experience
+        params = {**(params or {}), experience: seen}
     return factory(layout, layout.seats.human, spec.seed, params)
 
 

@@ -15,7 +15,8 @@ A person never picks by themselves a step whose facts they lack (they do not
 know it is there to do); an instruction or an accepted suggestion can still
 lead them to it, and doing a step teaches its facts for the rest of the trial.
 Across a participant's trials each fact is learned with chance `learning` per
-earlier trial, which is why the study randomised trial order.
+earlier trial (the study randomised trial order for this reason; the evaluation
+gives all modes of a layout the same experience, see docs/evaluation.md).
 """
 
 from __future__ import annotations
