@@ -10,47 +10,79 @@ from hrtml_core.framework.feedback import ModeView
 from hrtml_core.kitchen import load_layout
 
 T = 0.5
+EASY, MEDIUM, HARD = 0.21, 0.33, 0.73  # task_complexity of the built-in layouts
 
 
-@pytest.mark.parametrize("human,llm,level", [
-    (0.3, 0.8, "superactive"),   # C_h < T, C_l strong: the robot closes the gap
-    (0.3, 0.3, "inactive"),      # C_h < T, C_l weak: late, wrong advice costs more than it gives
-    (0.3, 0.65, "inactive"),     # C_l above T but not strong: still a robot that misleads
-    (0.55, 0.3, "inactive"),     # C_h > T, C_l < T: the human leads, nothing to add
-    (0.55, 0.8, "superactive"),  # C_h > T, C_l strong: right instructions save decisions
+@pytest.mark.parametrize("task,human,llm,level", [
+    (T, 0.3, 0.8, "superactive"),    # C_h < T, C_l strong: the robot closes the gap
+    (T, 0.3, 0.65, "superactive"),   # C_h < T, C_l weak but working: out of their depth
+    (T, 0.3, 0.3, "inactive"),       # C_h < T, C_l failing: its advice would mislead
+    (T, 0.55, 0.65, "inactive"),     # C_h > T, C_l weak: the human leads
+    (T, 0.55, 0.8, "superactive"),   # C_h > T, C_l strong: right instructions save decisions
+    (EASY, 0.4, 0.68, "inactive"),   # an easy kitchen, a slow robot: inactive
+    (MEDIUM, 0.55, 0.68, "inactive"),  # past the first seconds: a capable person leads
+    (HARD, 0.55, 0.68, "superactive"),
+    (HARD, 0.55, 0.4, "inactive"),   # ...unless the robot is clearly failing
 ])
-def test_the_rule_on_constructed_estimates(human, llm, level):
-    assert AdaptiveMode(strong=0.72).target(T, human, llm) == level
+def test_the_rule_on_constructed_estimates(task, human, llm, level):
+    assert AdaptiveMode().target(task, human, llm) == level
+
+
+def test_a_newcomer_to_a_demanding_kitchen_is_coached_first():
+    # within coach_seconds of a kitchen with a mixed recipe (T above coach_above)
+    assert AdaptiveMode().target(MEDIUM, 0.55, 0.68, seconds=5) == "superactive"
+    assert AdaptiveMode().target(MEDIUM, 0.55, 0.68, seconds=12) == "inactive"
+    assert AdaptiveMode().target(EASY, 0.55, 0.68, seconds=5) == "inactive"  # plain recipe
+    assert AdaptiveMode().target(MEDIUM, 0.55, 0.4, seconds=5) == "inactive"  # LLM failing
+    assert AdaptiveMode(coach_seconds=0).target(MEDIUM, 0.55, 0.68, seconds=0) == "inactive"
+
+
+def test_coaching_ends_with_a_switch_once_the_newcomer_has_had_it():
+    mode = AdaptiveMode()
+    medium = {"task": MEDIUM, "human": 0.5, "llm": 0.68, "interruption": 0.3, "calls": 1.0}
+    switches = [s for v in views(medium, range(120)) if (s := mode.observe(v))]
+    assert [(s.from_mode, s.to_mode) for s in switches] == [("adaptive", "superactive"),
+                                                            ("superactive", "inactive")]
+    assert switches[1].reason["tick"] == 40 + 8  # coached 10 s, then held for 2 s
 
 
 def test_strong_must_also_clear_the_task():
     hard = 0.85  # a kitchen harder than `strong`: the LLM must be above T itself
-    assert AdaptiveMode(strong=0.72).target(hard, 0.3, 0.8) == "inactive"
-    assert AdaptiveMode(strong=0.72).target(hard, 0.3, 0.9) == "superactive"
+    mode = AdaptiveMode(failing=0.9)  # (out of their depth counts only with a working LLM)
+    assert mode.target(hard, 0.9, 0.8) == "inactive"
+    assert AdaptiveMode(failing=0.9).target(hard, 0.9, 0.9) == "superactive"
 
 
 def test_costly_talk_steps_the_level_down():
     assert AdaptiveMode().target(T, 0.3, 0.8, interruption=0.95) == "active"
-    assert AdaptiveMode().target(T, 0.3, 0.3, interruption=0.95) == "inactive"
+    assert AdaptiveMode().target(EASY, 0.4, 0.65, interruption=0.95) == "inactive"
 
 
 def test_auto_start_takes_the_level_of_the_first_estimates():
-    slow = {"task": 0.73, "human": 0.5, "llm": 0.68, "interruption": 0.3}
-    fast = {**slow, "llm": 0.85}
-    easy = {**fast, "task": 0.21}
-    for stats, level in ((slow, "inactive"), (fast, "superactive"), (easy, "superactive")):
+    slow = {"task": EASY, "human": 0.5, "llm": 0.68, "interruption": 0.3, "calls": 1.0}
+    fast = {**slow, "llm": 0.725}
+    hard = {**slow, "task": HARD}
+    for stats, level in ((slow, "inactive"), (fast, "superactive"), (hard, "superactive")):
         mode = AdaptiveMode()
         first = mode.observe(views(stats, range(1))[0])
         assert first is not None and (first.from_mode, first.to_mode) == ("adaptive", level)
 
 
+def test_the_start_waits_for_the_first_calls_record():
+    mode = AdaptiveMode()
+    none_yet = {"task": EASY, "human": 0.5, "llm": 0.7, "interruption": 0.3, "calls": 0.0}
+    assert mode.observe(views(none_yet, range(1))[0]) is None
+    first = mode.observe(views({**none_yet, "llm": 0.725, "calls": 1.0}, range(1, 2))[0])
+    assert first is not None and first.to_mode == "superactive"
+
+
 def test_hysteresis_needs_more_than_the_margin_to_flip_back():
     mode = AdaptiveMode(margin=0.05, strong=0.7)
-    assert mode.target(T, 0.3, 0.8) == "superactive"
-    assert mode.target(T, 0.3, 0.67) == "superactive"  # below strong, not by the margin
-    assert mode.target(T, 0.3, 0.64) == "inactive"
-    assert mode.target(T, 0.3, 0.74) == "inactive"  # back above, not by the margin
-    assert mode.target(T, 0.3, 0.76) == "superactive"
+    assert mode.target(EASY, 0.5, 0.8) == "superactive"
+    assert mode.target(EASY, 0.5, 0.67) == "superactive"  # below strong, not by the margin
+    assert mode.target(EASY, 0.5, 0.64) == "inactive"
+    assert mode.target(EASY, 0.5, 0.74) == "inactive"  # back above, not by the margin
+    assert mode.target(EASY, 0.5, 0.76) == "superactive"
 
 
 def views(stats: dict[str, float], ticks: range) -> list[ModeView]:

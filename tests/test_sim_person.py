@@ -249,3 +249,22 @@ def test_the_model_never_sees_the_mode():
         return session.run().score, sim.said
 
     assert play(False) == play(True)
+
+
+def test_when_a_sim_speaks_does_not_depend_on_when_the_chat_was_open():
+    """Common random numbers: the chance of speaking is drawn every tick, chat or not, so
+    a mode that opens the chat a few ticks late meets a person who speaks up on the same
+    ticks afterwards (what they say may differ: they do not repeat themselves)."""
+    lay, view = start_view("easy")
+
+    def speaking_ticks(closed_ticks: int) -> list[int]:
+        sim = SimHuman(lay, lay.seats.human, 5, {"initiative": 8.0})
+        ticks = []
+        for t in range(240):
+            if sim.take_messages(replace(view, tick=t, can_chat=t >= closed_ticks)):
+                ticks.append(t)
+            sim.busy = 0  # only the talk is compared here
+        return [t for t in ticks if 40 <= t < 160]
+
+    late = speaking_ticks(closed_ticks=40)
+    assert len(late) >= 2 and late == speaking_ticks(closed_ticks=0)

@@ -179,6 +179,7 @@ class Estimates:
         return {"task": self.task, "human": self.human.value, "llm": self.llm.value,
                 "interruption": round(self.interruption.value, 4),
                 "compliance": round(self.human.compliance.value, 4),
+                "calls": float(self.llm.validity.count),
                 "seconds": round(self.human.ticks * self.human.tick_seconds, 2)}
 
     def summary(self) -> dict[str, float]:

@@ -9,29 +9,35 @@ human's parameter), HRT-ML proposes:
     C_h < T, C_l < T  -> passive to active  (frequent advice would mislead)
     C_h > T, C_l > T  -> active              (peers, at a comfortable pace)
 
-hrtml's reading of it (`target`) is what the simulated study (docs/evaluation.md)
-supports. Whether talk pays depends first on whether the robot is right: with a
-robot whose reasoning is slow and often wrong (`--llm degraded:rules`, the study's
-condition) every level that talks lost to inactive on every layout, even for people
-out of their depth (C_h < T), because late and wrong instructions and suggestions
-cost them more than their own mistakes; with a robot that is right and on time
-(plain `rules`) superactive was best on every layout, for capable people too, since
-its instructions save them decisions. So:
+hrtml's reading of it (`target`) is what the simulated study (docs/evaluation.md,
+tuning seeds 0 and 3-6, 80 participants per cell) supports. Whether talk pays depends
+first on whether the robot is right and on time: with the plain `rules` robot
+superactive was the best fixed level on every layout, for capable people too (its
+instructions save them decisions); with the study's slow, often wrong robot
+(`--llm degraded:rules`) only people out of their depth gained from it (hard:
+superactive 22.5 against inactive 13.9), while on easy and medium its late and
+wrong advice cost more than it gave (inactive best). So:
 
 - C_l above `strong` (and above T): superactive, the robot closes whatever gap there is;
-- otherwise inactive: the human leads, and the robot works without words;
+- C_h below T (out of their depth) and C_l above `failing` (the LLM is weak but not
+  clearly failing): superactive;
+- new to a demanding kitchen (T above `coach_above`: a mixed recipe or worse, within
+  the first `coach_seconds`): counted as out of their depth; instructions teach the
+  recipe and the places (a person learns a step by doing it), then the robot falls
+  silent for the capable (degraded, medium: +4.0 over inactive, interval -1.6 to 9.5);
+- otherwise inactive: a capable person leads, and a weak robot works without words;
 - talk that costs this person much (the interruption estimate above
   `interruption_limit`: they stand still after most messages) steps the level
   down one (superactive -> active -> passive).
 
-C_h is still estimated and reported with every switch (`reason`), and T enters as
-the floor of `strong`, but neither moves the level by itself: in the simulation the
-person's capability estimate within a trial (0.3-0.6 at 10 s) did not tell apart the
-people whom advice helped from those it cost (docs/evaluation.md).
+Passive and active were never the best fixed level over the tuning seeds, so the rule
+does not choose them except by that step down. C_h enters only through C_h < T: within
+a trial (0.35-0.56 at 10 s) it did not tell apart the people whom advice helped from
+those it cost.
 
 Decisions are per participant and per trial: it starts at `start` (`auto`: the
-level the rule gives on the first tick, from T, the priors and the first calls:
-a slow LLM is visible at once) and decides
+level the rule gives once the first reasoning call is on record, from T, the priors
+and that call: a slow or an instant LLM is visible at once) and decides
 after `warmup_seconds` of evidence; afterwards a comparison only flips when an
 estimate crosses its threshold by more than `margin`, and a new level must hold
 for `settle_seconds`, the last switch being `dwell_seconds` old. Every switch
@@ -39,6 +45,8 @@ is returned with the estimates that caused it.
 """
 
 from __future__ import annotations
+
+import math
 
 from hrtml_plugins.feedback_modes.basic import (
     ActiveMode,
@@ -68,13 +76,18 @@ class AdaptiveMode:
     def __init__(self, every_seconds: float = 20.0, margin: float = 0.03,
                  settle_seconds: float = 2.0,
                  dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
-                 interruption_limit: float = 0.9, strong: float = 0.73,
+                 interruption_limit: float = 0.9, strong: float = 0.72,
+                 failing: float = 0.5, coach_seconds: float = 10.0,
+                 coach_above: float = 0.3,
                  start: str = AUTO) -> None:
         if start not in (*LEVELS, AUTO):
             raise ValueError(f"start must be one of {(*LEVELS, AUTO)}, not {start!r}")
         self.every_seconds = every_seconds
         self.margin = margin
         self.strong = strong
+        self.failing = failing
+        self.coach_seconds = coach_seconds
+        self.coach_above = coach_above
         self.settle_seconds = settle_seconds
         self.dwell_seconds = dwell_seconds
         self.warmup_seconds = warmup_seconds
@@ -85,6 +98,7 @@ class AdaptiveMode:
         self._current: str | None = None
         self._human_above: bool | None = None
         self._strong: bool | None = None
+        self._llm_works: bool | None = None
         self._costly: bool | None = None
         self._candidate: str | None = None
         self._candidate_since = 0
@@ -108,13 +122,18 @@ class AdaptiveMode:
         return self._mode().shows_instruction(view)
 
     # The rule.
-    def target(self, task: float, human: float, llm: float, interruption: float = 0.0) -> str:
+    def target(self, task: float, human: float, llm: float, interruption: float = 0.0,
+               seconds: float = math.inf) -> str:
         """The level for these estimates (keeps the hysteresis state between calls)."""
         m = self.margin
         self._human_above = _above(self._human_above, human, task, m)
         self._strong = _above(self._strong, llm, max(task, self.strong), m)
+        self._llm_works = _above(self._llm_works, llm, self.failing, m)
+        new_here = seconds < self.coach_seconds and task > self.coach_above
+        out_of_depth = not self._human_above or new_here
+        superactive = self._strong or (out_of_depth and self._llm_works)
         self._costly = _above(self._costly, interruption, self.interruption_limit, m)
-        goal = "superactive" if self._strong else "inactive"
+        goal = "superactive" if superactive else "inactive"
         if self._costly:
             goal = {"superactive": "active", "active": "passive"}.get(goal, goal)
         return goal
@@ -128,13 +147,17 @@ class AdaptiveMode:
             "task": stats["task"], "human": stats["human"], "llm": stats["llm"],
             "interruption": interruption, "tick": view.tick}
         if self._current is None:
+            if stats.get("calls", 1.0) < 1:  # the start waits for the first call's record
+                return None
             self._current = self.start if self.start != AUTO else self.target(
-                stats["task"], stats["human"], stats["llm"], interruption)
+                stats["task"], stats["human"], stats["llm"], interruption,
+                view.tick * view.tick_seconds)
             self._switched_at = -10**6  # the start is no switch: the first may come early
             return ModeSwitch("adaptive", self._current, {**reason, "why": "start"})
         if view.tick * view.tick_seconds < self.warmup_seconds:
             return None
-        goal = self.target(stats["task"], stats["human"], stats["llm"], interruption)
+        goal = self.target(stats["task"], stats["human"], stats["llm"], interruption,
+                           view.tick * view.tick_seconds)
         if goal == self._current:
             self._candidate = None
             return None

@@ -148,13 +148,17 @@ class SimulatedHuman:
                 return []
             text = self.answer(pending, view)
         else:
-            text = self.initiate(view) if view.can_chat else None
+            text = self.initiate(view) if view.can_chat else self.keep_quiet(view)
             if text:
                 self._questions_left = 1
         if not text:
             return []
         self.said.append(text)
         return [text]
+
+    def keep_quiet(self, view: HumanView) -> None:
+        """A tick with the chat closed: nothing is said (a model with random talk draws
+        its chance anyway, so its talk later on does not depend on when the chat was open)."""
 
     def answer(self, message: RobotMessage, view: HumanView) -> str | None:
         """The reply to a question or suggestion the robot waits on (None: say nothing)."""

@@ -123,6 +123,8 @@ class SimHuman(SimulatedHuman):
                                         know_rng)
         self.trust = Trust(p.trust, p.trust_rate)
         self.persona: Persona = self._talk_rng.choice(PERSONAS)
+        self._phrase_rng = random.Random(self._talk_rng.getrandbits(64))
+        """What to say, apart from whether to speak (`_talk_rng`, one draw every tick)."""
         self.busy = 0
         """Ticks of reading, typing, looking or hesitating still ahead (the person stays)."""
         self.lost_ticks = 0
@@ -363,6 +365,9 @@ class SimHuman(SimulatedHuman):
         return (last is None or view.tick - last >= self._cooldown) and \
             WHEN[phrasing.when](view)
 
+    def keep_quiet(self, view: HumanView) -> None:
+        self._talk_rng.random()  # the chance of speaking is drawn every tick, chat or not
+
     def initiate(self, view: HumanView) -> str | None:
         blocked = self.agent.executor.status == "blocked" and WHEN["robot_near"](view)
         rate = min(1.0, self._talk_per_tick * (BLOCKED_TALK if blocked else 1))
@@ -371,7 +376,7 @@ class SimHuman(SimulatedHuman):
         options = [p for p in PHRASINGS if self._may_say(p, view)]
         if not options:
             return None
-        phrasing = self._talk_rng.choice(options)
+        phrasing = self._phrase_rng.choice(options)
         self._said_at[phrasing.text] = view.tick
         self._last_plain = phrasing.plain
         return phrasing.text
