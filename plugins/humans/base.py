@@ -148,7 +148,9 @@ class SimulatedHuman:
                 return []
             text = self.answer(pending, view)
         else:
-            text = self.initiate(view) if view.can_chat else self.keep_quiet(view)
+            if not view.can_chat:
+                self.keep_quiet(view)
+            text = self.initiate(view) if view.can_chat else None
             if text:
                 self._questions_left = 1
         if not text:
