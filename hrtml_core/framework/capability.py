@@ -21,7 +21,9 @@ from what the robot can observe (never a simulated human's parameters):
 
 Each rate starts from a prior worth a few observations, so one early event
 does not swing the mode. `interruption` is the share of the ticks just after
-a robot message on which the human stood still: what talking costs this person.
+a robot message on which the human stood still: what talking costs this person;
+`calls`, the reasoning calls on record (an adaptive mode starts once there is one: until
+then C_l is only its prior).
 """
 
 from __future__ import annotations
