@@ -16,7 +16,7 @@ from hrtml_core.hookspecs import Register, hookimpl
 
 
 def _local(*args: Any, **kwargs: Any) -> Any:
-    """``local``: ``LocalBackend(model_path=None, threads=2, n_ctx=4096, ...)``."""
+    """``local``: ``LocalBackend(model_path=None, threads=None (auto), n_ctx=6144, ...)``."""
     from hrtml_plugins.llm_backends.local import LocalBackend
 
     return LocalBackend(*args, **kwargs)

@@ -14,6 +14,7 @@ Everything here runs under the model's lock (one llama.cpp context, one caller a
 from __future__ import annotations
 
 import ctypes
+import os
 import time
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -54,6 +55,20 @@ class PromptStats:
     """Decisions the model made (each one evaluation of the logits)."""
     decode_s: float = 0.0
     """Seconds spent writing the answer (forced reads, choices)."""
+
+
+def threads_now(most: int) -> int:
+    """Threads for a call, from the machine's load now: `most` when as many cores are
+    idle, else 1. llama.cpp's threads meet at a barrier after every layer, so on cores
+    other work keeps busy a second thread waits for its turn at each one: measured here
+    with both cores taken by others, a chosen token took 110 ms with 2 threads and 22 ms
+    with 1, and 300 prompt tokens 5.6 s against 3.1 s (bench/README.md)."""
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        return most
+    cpus = os.cpu_count() or 1
+    return most if load < cpus - 0.5 else 1
 
 
 def _lcp(a: Any, b: list[int]) -> int:
@@ -207,10 +222,16 @@ class LlamaEngine:
         self.model.input_ids[:n] = saved.tokens
         self.model.n_tokens = n
 
+    def set_threads(self, threads: int) -> None:
+        """Threads for the next reads and decisions (llama.cpp keeps the setting)."""
+        if threads != getattr(self, "_threads", None):
+            self.llama_cpp.llama_set_n_threads(self.model.ctx, threads, threads)
+            self._threads = threads
+
     def forget(self) -> None:
         """Drop the saved prefixes (and what is in the context)."""
         self._saved.clear()
         self._truncate(0)
 
 
-__all__ = ["LlamaEngine", "PromptStats"]
+__all__ = ["LlamaEngine", "PromptStats", "threads_now"]

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from hrtml_plugins.llm_backends.gguf import GgufInfo, read_gguf
-from hrtml_plugins.llm_backends.llama_engine import PromptStats
+from hrtml_plugins.llm_backends.llama_engine import PromptStats, threads_now
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.reasoning.backend import Backend
@@ -184,7 +184,7 @@ class LocalBackend(Backend):
 
     inline = False
 
-    def __init__(self, model_path: str | Path | None = None, threads: int = DEFAULT_THREADS,
+    def __init__(self, model_path: str | Path | None = None, threads: int | None = None,
                  n_ctx: int = DEFAULT_N_CTX, max_tokens: dict[RequestKind, int] | None = None,
                  temperature: float = 0.0, time_limits: dict[RequestKind, float] | None = None,
                  flash_attn: bool = True, retry_temperature: float = 0.7,
@@ -205,6 +205,8 @@ class LocalBackend(Backend):
             self.model_path = Path(model_path).expanduser()
         self.info: GgufInfo = read_gguf(self.model_path)  # not a GGUF model: error now
         self.threads = threads
+        """Threads for llama.cpp; None: up to DEFAULT_THREADS, 1 while the machine is busy
+        (``llama_engine.threads_now``, decided per call)."""
         self.n_ctx = n_ctx
         self.flash_attn = flash_attn
         self.max_tokens = {**MAX_TOKENS, **(max_tokens or {})}
@@ -225,7 +227,8 @@ class LocalBackend(Backend):
         """(kind, PromptStats) per call, newest last: what was read (benchmarks)."""
 
     def loaded(self) -> Loaded:
-        return get_loaded(self.model_path, self.n_ctx, self.threads, self.flash_attn)
+        return get_loaded(self.model_path, self.n_ctx, self.threads or DEFAULT_THREADS,
+                          self.flash_attn)
 
     def model(self) -> Any:
         """The shared llama.cpp model (loaded now if it is not yet)."""
@@ -263,6 +266,7 @@ class LocalBackend(Backend):
             engine = loaded.engine
             prompt, static_chars = engine.render(list(messages), static)
             tokens, static_len = engine.prompt_tokens(prompt, static_chars)
+            engine.set_threads(self.threads or threads_now(DEFAULT_THREADS))
             engine.keep_last = self.warm_prefix
             if not self.warm_prefix:
                 engine.forget()
