@@ -74,7 +74,7 @@ def test_texts_say_what_was_chosen():
     handoff = next(b for b in schema["properties"]["revisions"]["items"]["anyOf"]
                    if b["properties"]["op"]["const"] == "handoff")
     counter = handoff["properties"]["counter"]["enum"][0]
-    after = handoff["properties"]["after"]["enum"][0]
+    after = handoff["properties"]["after"]["const"]
     rev = {"op": "handoff", "after": after, "counter": counter, "giver": "robot",
            "taker": "human"}
     value = compose(schema, {"revisions": [rev]}, Texts(RequestKind.REVISE, r))

@@ -154,3 +154,15 @@ def test_admits_refuses_what_the_schema_leaves_out():
     assert admits(schema, {"robot_subtask": 0, "human_subtask": 2, "instruction": "Go."})
     with pytest.raises(ValueError):
         admits({"type": "number"}, 1)
+
+
+def test_handoffs_offer_only_counters_on_the_way_that_both_chefs_reach():
+    s = trial_situation(RequestKind.SUGGEST, "easy", 0)
+    schema = answer_schema(RequestKind.SUGGEST, s)
+    handoffs = [b for b in schema["properties"]["revisions"]["items"]["anyOf"]
+                if b["properties"]["op"]["const"] == "handoff"]
+    assert handoffs
+    for b in handoffs:
+        # easy: the counters between the onion dispensers and the pots, not the walls'
+        # (counter 5 is in the top wall: nobody can reach it)
+        assert b["properties"]["counter"]["enum"] == [9, 10, 16, 17]

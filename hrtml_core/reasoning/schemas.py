@@ -182,20 +182,54 @@ def _new_id(s: Situation) -> int:
     return max((n.id for n in s.graph.subtasks), default=-1) + 1 if s.graph else 0
 
 
+HANDOFF_DETOUR = 0
+"""Actions a handoff's counter may add to the item's way from where it is fetched to
+where it goes (a counter off the way makes both chefs walk for nothing)."""
+
+
+def _cheapest(values: Any) -> int | None:
+    known = [v for v in values if v is not None]
+    return min(known) if known else None
+
+
+def _handoff_counters(s: Situation, get: Any, puts: list[Any], counters: list[int]) -> list[int]:
+    """The counters on the way of `get`'s item to where its puts take it."""
+    dests = [t for k in puts for t in k.targets]
+    direct = _cheapest(s.costs.between(a, d) for a in get.targets for d in dests)
+    if direct is None:
+        return []
+    keep = []
+    for c in counters:
+        via = _cheapest(s.costs.between(a, c) for a in get.targets)
+        on = _cheapest(s.costs.between(c, d) for d in dests)
+        if via is not None and on is not None and via + on <= direct + HANDOFF_DETOUR:
+            keep.append(c)
+    return keep
+
+
 def _handoff_op(s: Situation) -> Schema | None:
+    """Hand-offs after a GETTING subtask whose item something puts, over an empty
+    counter both chefs reach that lies on the item's way (a branch per subtask)."""
     graph = s.graph
     if graph is None:
         return None
-    gets = [n.id for n in graph.subtasks if n.task_type == TaskType.GETTING and n.item
-            and n.status != Status.SUCCESS
-            and any(n.id in k.parents and k.task_type == TaskType.PUTTING and k.item == n.item
-                    for k in graph.subtasks)]
     counters = [p.id for p in s.layout.counters if p.cell not in s.state.objects
                 and all(reaches(s, who, p.id) for who in ROLES)]
-    if not gets or not counters:
-        return None
-    return obj(op=const("handoff"), after=enum(gets), counter=enum(counters),
-               giver=enum(ROLES), taker=enum(ROLES))
+    branches = []
+    for n in graph.subtasks:
+        if n.task_type != TaskType.GETTING or not n.item or n.status == Status.SUCCESS:
+            continue
+        puts = [k for k in graph.subtasks if n.id in k.parents
+                and k.task_type == TaskType.PUTTING and k.item == n.item]
+        near = _handoff_counters(s, n, puts, counters) if puts else []
+        if near:
+            branches.append(obj(op=const("handoff"), after=const(n.id), counter=enum(near),
+                                giver=enum(ROLES), taker=enum(ROLES)))
+    return one_of(branches) if branches else None
+
+
+def _branches(schema: Schema | None) -> list[Schema]:
+    return [] if schema is None else schema.get("anyOf", [schema])
 
 
 def _notes_op(ids: list[int]) -> Schema:
@@ -216,8 +250,7 @@ def revision_ops(s: Situation, query_type: int | None) -> list[Schema]:
                children=array(enum(ids), 0, 3)),
            obj(op=const("remove"), id=enum(ids)),
            obj(op=const("set_parents"), id=enum(ids), parents=array(enum(ids), 0, 3))]
-    handoff = _handoff_op(s)
-    return ops if handoff is None else [handoff, *ops]
+    return [*_branches(_handoff_op(s)), *ops]
 
 
 def _revise(s: Situation) -> Schema:
@@ -229,7 +262,7 @@ def _revise(s: Situation) -> Schema:
 
 
 def _suggest(s: Situation) -> Schema:
-    ops = [op for op in (_handoff_op(s),) if op is not None]
+    ops = _branches(_handoff_op(s))
     if s.graph is not None and s.graph.subtasks:
         ops.append(_notes_op([n.id for n in s.graph.subtasks]))
     revisions = array(one_of(ops), 0, 2) if ops else const([])
