@@ -23,8 +23,9 @@ from collections.abc import Callable
 from typing import Any
 
 from hrtml_core.graph.progress import feasible, finishes
+from hrtml_core.graph.revisions import RemoveSubtask
 from hrtml_core.graph.subtask import OPEN_STATUSES, Status, TaskType
-from hrtml_core.graph.validation import allowed_tiles
+from hrtml_core.graph.validation import GraphError, allowed_tiles
 from hrtml_core.reasoning.instructions import cost_from
 from hrtml_core.reasoning.requests import RequestKind, Situation
 
@@ -237,6 +238,19 @@ def _notes_op(ids: list[int]) -> Schema:
                preferred=enum(ROLES))
 
 
+def _removable(s: Situation) -> list[int]:
+    """Subtasks whose removal leaves a graph the game accepts (the recipe still done)."""
+    assert s.graph is not None
+    keep = []
+    for n in s.graph.subtasks:
+        try:
+            s.graph.copy().apply([RemoveSubtask(id=n.id)])
+        except GraphError:
+            continue
+        keep.append(n.id)
+    return keep
+
+
 def revision_ops(s: Situation, query_type: int | None) -> list[Schema]:
     """The revision operations an answer of this query type may hold, with existing ids."""
     ids = [n.id for n in s.graph.subtasks] if s.graph is not None else []
@@ -246,9 +260,10 @@ def revision_ops(s: Situation, query_type: int | None) -> list[Schema]:
         return [_notes_op(ids)]
     if query_type == 3:
         return [obj(op=const("emergency"), subtask=subtask_schema(s, _new_id(s)))]
+    removable = _removable(s)
     ops = [obj(op=const("add"), subtask=subtask_schema(s, _new_id(s)),
                children=array(enum(ids), 0, 3)),
-           obj(op=const("remove"), id=enum(ids)),
+           *([obj(op=const("remove"), id=enum(removable))] if removable else []),
            obj(op=const("set_parents"), id=enum(ids), parents=array(enum(ids), 0, 3))]
     return [*_branches(_handoff_op(s)), *ops]
 
