@@ -14,7 +14,7 @@ warm prefix has to survive the other kinds' calls. `--cold` turns the local back
 warm prefix off (every call reads its whole prompt: the figures before it). Per kind:
 
 - first: the latency of the first call of the kind on the first layout (cold prefix);
-- p50 / p95 latency of the other calls (retries included, as the game waits for it);
+- p50 / p90 / p95 latency of the other calls (retries included, as the game waits for it);
 - tokens per second: output tokens / time over all calls of the kind (prompt
   processing included, so it is what the game gets, not the decoder's peak);
 - prompt tokens per call, and of them read (evaluated) per call, first call excluded
@@ -115,17 +115,18 @@ def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind],
             "n": len(recs),
             "first_ms": round(recs[0].latency_ms, 1),
             "p50_ms": round(statistics.median(lat), 1),
+            "p90_ms": round(percentile(lat, 90), 1),
             "p95_ms": round(percentile(lat, 95), 1),
             "tokens_per_s": round(out_tokens / (total_ms / 1000), 1) if total_ms else 0.0,
             "tokens_in_mean": round(statistics.mean(c.tokens_in for c in recs), 1),
             "read_first": done[0][1],
             "read_mean": round(statistics.mean(r for _, r, _ in done[1:] or done), 1),
             # Where a later call's time goes (means per attempt, the local backend only).
-            "read_s": _mean(u.read_s for u in later),
-            "forced_mean": _mean(u.forced for u in later),
-            "chosen_mean": _mean(u.chosen for u in later),
-            "choices_mean": _mean(u.choices for u in later),
-            "decode_s": _mean(u.decode_s for u in later),
+            "read_s": _mean(u.read_s for u in later if hasattr(u, "read_s")),
+            "forced_mean": _mean(u.forced for u in later if hasattr(u, "forced")),
+            "chosen_mean": _mean(u.chosen for u in later if hasattr(u, "chosen")),
+            "choices_mean": _mean(u.choices for u in later if hasattr(u, "choices")),
+            "decode_s": _mean(u.decode_s for u in later if hasattr(u, "decode_s")),
             "tokens_out_mean": round(out_tokens / len(recs), 1),
             "attempts_mean": round(statistics.mean(c.attempts for c in recs), 2),
             "valid_share": round(sum(not c.fallback for c in recs) / len(recs), 2),
@@ -164,12 +165,13 @@ def main() -> None:
           f"{'; cold (no warm prefix)' if args.cold else ''}; {result['wall_s']} s in all")
     print(f"load average before {result['loadavg_before']}, after {result['loadavg_after']} "
           f"({result['cpus']} CPUs)")
-    head = (f"{'kind':<17} {'1st ms':>7} {'p50 ms':>7} {'p95 ms':>7} {'in':>5} "
+    head = (f"{'kind':<17} {'1st ms':>7} {'p50 ms':>7} {'p90 ms':>7} {'p95 ms':>7} {'in':>5} "
             f"{'read1':>5} {'read':>5} {'out':>4} {'tries':>5} {'valid':>6}")
     print(head)
     print("-" * len(head))
     for r in result["rows"]:
-        print(f"{r['kind']:<17} {r['first_ms']:>7.0f} {r['p50_ms']:>7.0f} {r['p95_ms']:>7.0f} "
+        print(f"{r['kind']:<17} {r['first_ms']:>7.0f} {r['p50_ms']:>7.0f} {r['p90_ms']:>7.0f} "
+              f"{r['p95_ms']:>7.0f} "
               f"{r['tokens_in_mean']:>5.0f} {r['read_first']:>5} {r['read_mean']:>5.0f} "
               f"{r['tokens_out_mean']:>4.0f} {r['attempts_mean']:>5.2f} "
               f"{r['valid_share']:>6.0%}")

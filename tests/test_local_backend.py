@@ -141,3 +141,40 @@ def test_auto_picks_the_local_model_when_nothing_is_configured(monkeypatch, tmp_
 def test_a_missing_model_file_is_a_clear_error(tmp_path, pm):
     with pytest.raises(HrtmlError, match="no such model file"):
         resolve_backend(f"local:{tmp_path / 'nope.gguf'}", pm)
+
+
+def test_composed_answers_pass_the_game_checks_and_need_no_call_without_a_choice():
+    """The model picks; code composes the rest: every answer is admitted and, for the
+    kinds the schemas make exact, accepted by the game; a situation that leaves nothing
+    to choose is answered without reading a prompt."""
+    from dataclasses import replace
+
+    from hrtml_core.reasoning.checks import check_answer
+    from hrtml_core.reasoning.samples import trial_situation
+    from hrtml_core.reasoning.schemas import admits, answer_schema
+
+    backend = local.LocalBackend()
+    render = make_renderer(backend_prompts(backend))
+    reasoner = Reasoner(backend, fallback=RulesBackend(), render=render)
+    try:
+        for kind in (RequestKind.GENERATE_GRAPH, RequestKind.ASSIGN, RequestKind.JUDGE,
+                     RequestKind.CLASSIFY):
+            for step in range(2):
+                s = trial_situation(kind, "easy", step)
+                text = backend.complete(reasoner.prepare(kind, s)).text
+                assert admits(answer_schema(kind, s), json.loads(text)), text
+                answer = RESPONSE_MODELS[kind].model_validate_json(text)
+                assert check_answer(kind, answer, s) == [], text
+        before = len(backend.usage)
+        idle = replace(trial_situation(RequestKind.JUDGE, "easy", 0), events=[])
+        result = reasoner.call(RequestKind.JUDGE, idle)
+        assert result.answer.finished_subtask_ids == []
+        assert [u.evaluated for _, u in list(backend.usage)[before:]] == [0]
+    finally:
+        reasoner.close()
+
+
+def backend_prompts(backend):
+    from hrtml_prompts import default_prompt_set, small_prompt_set
+
+    return small_prompt_set() if backend.prompts == "small" else default_prompt_set()
