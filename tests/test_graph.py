@@ -139,6 +139,18 @@ def test_add_and_remove_nodes():
     assert nid not in g and g.get(1).parents == [0]
 
 
+def test_removing_the_fetch_of_an_ingredient_is_refused(layout):
+    """A put whose get was removed would wait for ever for a chef holding the item (the
+    robot was assigned nothing it could do, 137 times in one trial): refused, unchanged."""
+    g = graph_for(layout)
+    fetch = next(s for s in g.subtasks if s.task_type == TaskType.GETTING
+                 and s.item in layout.orders[0].ingredients)
+    before = [s.model_dump() for s in g.subtasks]
+    with pytest.raises(GraphError, match="does not cover the recipe"):
+        g.apply(RemoveSubtask(id=fetch.id))
+    assert [s.model_dump() for s in g.subtasks] == before
+
+
 def test_notes_and_emergency():
     lay = load_layout("easy")
     g = graph_for(lay)

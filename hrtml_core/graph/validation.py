@@ -13,7 +13,7 @@ from collections.abc import Iterable
 import networkx as nx
 
 from hrtml_core.errors import HrtmlError
-from hrtml_core.graph.subtask import Subtask, TaskType
+from hrtml_core.graph.subtask import Status, Subtask, TaskType
 from hrtml_core.kitchen.layout import Layout, Order, Tile
 
 _X, _P = Tile.COUNTER, Tile.POT
@@ -110,6 +110,14 @@ def _targets_tile(s: Subtask, layout: Layout, tile: Tile) -> bool:
     return any(layout.positions[t].tile == tile for t in s.targets)
 
 
+def _fetched(put: Subtask, g: nx.DiGraph, by_id: dict[int, Subtask]) -> bool:
+    """Whether something before `put` gets the item it puts (or it is done already):
+    a put whose fetch was removed waits for ever for a chef who holds the item."""
+    return put.status == Status.SUCCESS or any(
+        by_id[i].task_type == TaskType.GETTING and by_id[i].item == put.item
+        for i in nx.ancestors(g, put.id))
+
+
 def _coverage_problem(subtasks: list[Subtask], g: nx.DiGraph, layout: Layout,
                       order: Order) -> str | None:
     """Why the graph does not make and serve the order's soup, or None."""
@@ -132,7 +140,8 @@ def _coverage_problem(subtasks: list[Subtask], g: nx.DiGraph, layout: Layout,
                 puts = Counter(by_id[i].item for i in nx.ancestors(g, cook.id)
                                if by_id[i].task_type == TaskType.PUTTING
                                and by_id[i].item in need
-                               and _targets_tile(by_id[i], layout, Tile.POT))
+                               and _targets_tile(by_id[i], layout, Tile.POT)
+                               and _fetched(by_id[i], g, by_id))
                 if has_dish and all(puts[k] >= n for k, n in need.items()):
                     return None
     return (f"the graph does not cover the recipe ({order.describe()}) through to serving: "
