@@ -325,7 +325,7 @@ def test_robot_holding_something_puts_it_down_first():
 
 # ----------------------------------------------------- unclear and answers --
 
-@pytest.mark.parametrize("message", ["", "   ", "hello!", "what now?", "banana", "you do it"])
+@pytest.mark.parametrize("message", ["", "   ", "hello!", "banana", "you do it"])
 def test_unclear_messages_get_a_question(message: str):
     layout = _layout("easy")
     situation = _situation(layout, message)

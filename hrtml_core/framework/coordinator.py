@@ -2,7 +2,8 @@
 
 HRT-ML's decision tree: classify the human's message (1 structure change,
 2 preference, 3 temporary subtask, 0 unsure -> ask a short question and
-wait), apply the matching revision, reply in one sentence. On request of the
+wait; a 0 whose words ask nothing is an answer, e.g. the next step for "what now?",
+and waits for nothing), apply the matching revision, reply in one sentence. On request of the
 feedback mode it also makes proactive suggestions, which the human accepts
 ("yes", "ok") or drops ("no").
 """
@@ -32,13 +33,23 @@ _NO = re.compile(r"^\s*(n|no|nope|nah|not now|no thanks|don'?t|skip|never ?mind|
                  r"\s*[.!]*\s*$", re.IGNORECASE)
 
 
+def asks(text: str) -> bool:
+    """Whether the robot's words ask something back (a question waits for its answer).
+
+    A query-type-0 reply that asks nothing is an answer (the rules backend's next step
+    for "what should I do?"): it leaves no question pending, so the human's next
+    message is read on its own, not as the answer to a question never asked.
+    """
+    return "?" in text
+
+
 @dataclass
 class Reply:
     """What the robot says back, and what changed."""
 
     text: str
     kind: str
-    """reply | question | suggestion | ack"""
+    """reply | question | answer (to a request for help; nothing pending) | suggestion | ack"""
     query_type: int | None = None
     changes: list[str] = field(default_factory=list)
     awaiting: bool = False
@@ -214,6 +225,8 @@ class Coordinator:
         assert isinstance(cls, Classification)
         if cls.query_type == 0:
             question = cls.question or "Could you say that another way?"
+            if not asks(question):  # an answer ("what now?" -> the next step): nothing pending
+                return Reply(question, "answer", query_type=0)
             if asked is not None and question == asked:  # never the same question twice
                 return Reply("Sorry, I still can't work that out. Could you tell me the whole "
                              "instruction again, in other words?", "question", query_type=0)

@@ -33,6 +33,8 @@ class Intent(StrEnum):
     """The finer reading behind a query type (what `revise` builds)."""
 
     UNCLEAR = "unclear"
+    NEXT_STEP = "next_step"
+    """0: the human asks what to do; answered with their next step, nothing asked back."""
     PREFERENCE = "preference"
     """2: who should do which subtasks."""
     HANDOFF = "handoff"

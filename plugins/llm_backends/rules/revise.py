@@ -18,7 +18,7 @@ from hrtml_plugins.llm_backends.rules.meaning import Intent, Understanding
 from hrtml_plugins.llm_backends.rules.moves import make_way, move
 from hrtml_plugins.llm_backends.rules.preferences import preference
 from hrtml_plugins.llm_backends.rules.temporary import bring, cook, drop, fetch, fill_pot, serve
-from hrtml_plugins.llm_backends.rules.understand import previous_unclear, understand
+from hrtml_plugins.llm_backends.rules.understand import answer_of, previous_unclear, understand
 from hrtml_plugins.llm_backends.rules.work import Work
 
 from hrtml_core.graph.graph import GraphError
@@ -46,7 +46,8 @@ def revise_message(situation: Situation, previous: str | None = None) -> Revisio
 def revise(u: Understanding, situation: Situation) -> RevisionAnswer:
     """The revisions for `situation.graph` and one short sentence back to the human."""
     if u.query_type == 0:
-        return RevisionAnswer(reply=(u.question or "Could you say that another way?")[:200],
+        return RevisionAnswer(reply=(answer_of(u, situation) or
+                                     "Could you say that another way?")[:200],
                               revisions=[])
     graph = situation.graph
     if graph is None:

@@ -40,6 +40,7 @@ from hrtml_plugins.llm_backends.rules.lexicon import (
     ActionName,
 )
 from hrtml_plugins.llm_backends.rules.meaning import Intent, Understanding, describe_work
+from hrtml_plugins.llm_backends.rules.next_step import NO_PLAN, asks_for_help, next_step_answer
 from hrtml_plugins.llm_backends.rules.normalize import apply_corrections, normalize
 from hrtml_plugins.llm_backends.rules.places import Mention, extract_places, resolve
 from hrtml_plugins.llm_backends.rules.read_handoff import read_handoff
@@ -81,7 +82,8 @@ def understand(message: str, layout: Layout, state: KitchenState | None = None,
         if answered is not None:
             return answered
     result = _understand(message, ctx, forced=query_type)
-    if previous and result.query_type == 0:  # classified together, revised together
+    if previous and result.query_type == 0 and result.intent != Intent.NEXT_STEP:
+        # classified together, revised together
         for earlier in (_filled_in(previous, message, ctx), f"{previous}, {message}"):
             if earlier is None:
                 continue
@@ -125,7 +127,12 @@ def classify(message: str, situation: Situation, previous: str | None = None) ->
         previous = previous_unclear(situation.history, message)
     u = understand(message, situation.layout, situation.state, situation.robot,
                    previous=previous)
-    return Classification(query_type=u.query_type, question=u.question)
+    return Classification(query_type=u.query_type, question=answer_of(u, situation))
+
+
+def answer_of(u: Understanding, situation: Situation) -> str:
+    """What the robot says to a message of type 0: its question, or the next step asked for."""
+    return next_step_answer(situation) if u.intent == Intent.NEXT_STEP else u.question
 
 
 def previous_unclear(history: list[str], message: str = "") -> str | None:
@@ -214,6 +221,9 @@ def _decide(message: str, text: str, clauses: list[Clause], mentions: list[Menti
     tokens = text.split()
     if not tokens:
         return _unclear(message, "I didn't catch that. " + GENERIC_QUESTION, **base)
+    if forced is None and asks_for_help(text):
+        return Understanding(message=message, query_type=0, intent=Intent.NEXT_STEP,
+                             question=NO_PLAN, **base)
     if forced is None:
         early = _smalltalk(message, text, tokens, clauses) or \
             conflict_question(tokens, clauses, mentions)
@@ -245,7 +255,8 @@ def _smalltalk(message: str, text: str, tokens: list[str],
     """A question for greetings, thanks and questions that ask for no change."""
     words = [t for t in tokens if not t.startswith("@") and t not in ",.;!?"]
     content = any(c.content or "move" in c.actions or "pass" in c.actions for c in clauses)
-    if words in (["help"], ["help", "me"], ["commands"], ["what", "can", "you", "do"]):
+    if words in (["commands"], ["what", "can", "you", "do"], ["what", "canyou", "do"],
+                 ["how", "does", "this", "work"]):  # "can you": one token
         return ("I can change who does what (\"I'll get the onions\"), pass things over a "
                 "counter (\"pass me onions over counter 7\") or act now (\"bring me a dish\").")
     if all(w in GREETINGS for w in words) and not content:
