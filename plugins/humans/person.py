@@ -20,6 +20,9 @@ Each behaviour comes from one mechanism with its own parameter (docs/humans.md):
 - **trust** (`trust`, `trust_rate`): the chance of following an instruction or
   accepting a suggestion; advice that proved right raises it, wrong or useless lowers it.
 - **talk** (`initiative`): unprompted messages per minute, from `phrasings.py`.
+- **asking** (`asking`): requests for help ("what should I do?") per minute while lost
+  (nothing they know to do) with the chat open; the robot's answer is read and trusted
+  as an instruction is.
 - **pace** (`pace`): seconds between key presses (lognormal around it); between
   presses the person stands still.
 
@@ -38,6 +41,7 @@ from hrtml_plugins.humans.behaviour import Behaviour
 from hrtml_plugins.humans.knowledge import Knowledge, Trust, facts_of
 from hrtml_plugins.humans.mistakes import errand_action, start_mistake, start_wander
 from hrtml_plugins.humans.phrasings import (
+    HELP_ASKS,
     NO,
     PERSONAS,
     PHRASINGS,
@@ -75,6 +79,8 @@ ADVICE_PATIENCE_SECONDS = 15.0
 """Advice not carried out within this long is judged useless."""
 BLOCKED_TALK = 10.0
 """Being blocked by the robot makes speaking up this many times as likely."""
+ASKING = 2.0
+"""Default requests for help per lost minute: an assumption (docs/humans.md), not fitted."""
 PACE_SPREAD = 0.35
 """Lognormal shape of the time between key presses."""
 
@@ -93,6 +99,8 @@ class SimParams(BaseModel):
     reading: float = Field(default=0.15, ge=0, le=2)
     initiative: float = Field(default=0.5, ge=0, le=30)
     """Unprompted messages per minute (when the chat is open)."""
+    asking: float = Field(default=ASKING, ge=0, le=60)
+    """Requests for help per minute while lost (nothing they know to do), chat open."""
     prior_trials: int = Field(default=0, ge=0, le=1000)
 
 
@@ -145,6 +153,11 @@ class SimHuman(SimulatedHuman):
         self._said_at: dict[str, int] = {}
         self._last_plain: str | None = None
         self._talk_per_tick = min(1.0, p.initiative / 60 * self.tick_s)
+        self._ask_per_tick = min(1.0, p.asking / 60 * self.tick_s)
+        self.lost = False
+        """Nothing they know to do at their last decision (a knowledge gap)."""
+        self.asked_help = 0
+        self._awaiting_help = False
         self._cooldown = round(REQUEST_COOLDOWN_SECONDS / self.tick_s)
         self.ticks = 0
         self.behaviour = Behaviour()
@@ -263,6 +276,7 @@ class SimHuman(SimulatedHuman):
         if self.still_good(view, self.current):
             return self.current
         options = self.options(view)
+        self.lost = not options
         if not options:
             self.commit(view, None)
             self.idle_ticks += 1
@@ -340,6 +354,10 @@ class SimHuman(SimulatedHuman):
         self._spend(self.reading_ticks(message.text))
         if message.kind == "instruction":
             self._instruction = message.text
+        elif message.kind == "answer" and self._awaiting_help:
+            self._instruction = message.text  # the next step asked for: read as advice
+        if message.kind in ("answer", "reply"):
+            self._awaiting_help = False  # answered (a question back keeps them waiting)
 
     def take_messages(self, view: HumanView) -> list[str]:
         said = super().take_messages(view)
@@ -371,8 +389,9 @@ class SimHuman(SimulatedHuman):
     def initiate(self, view: HumanView) -> str | None:
         blocked = self.agent.executor.status == "blocked" and WHEN["robot_near"](view)
         rate = min(1.0, self._talk_per_tick * (BLOCKED_TALK if blocked else 1))
-        if self._talk_rng.random() >= rate:
-            return None
+        draw = self._talk_rng.random()  # one draw a tick, as `keep_quiet`: exact pairing
+        if draw >= rate:
+            return self._ask_for_help(view) if draw < rate + self._ask_per_tick else None
         options = [p for p in PHRASINGS if self._may_say(p, view)]
         if not options:
             return None
@@ -382,3 +401,16 @@ class SimHuman(SimulatedHuman):
         return phrasing.text
 
 
+
+    def _ask_for_help(self, view: HumanView) -> str | None:
+        """Lost, and the chat open: "what should I do?" (not again within the cool-down)."""
+        last = self._said_at.get("help")
+        if not self.lost or self._advice is not None or \
+                (last is not None and view.tick - last < self._cooldown):
+            return None
+        self._said_at["help"] = view.tick
+        self._awaiting_help = True
+        self.asked_help += 1
+        text = self._phrase_rng.choice(HELP_ASKS)
+        self._last_plain = "what should I do?"
+        return text

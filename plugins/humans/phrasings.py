@@ -3,7 +3,8 @@
 Each row is one thing a player might type, when it makes sense to type it,
 and a plainer restatement for when the robot asks what was meant. Every text
 must be understood by the rules Coordinator (a non-zero query type), which
-`tests/test_humans.py` checks on every built-in layout.
+`tests/test_humans.py` checks on every built-in layout. `HELP_ASKS` are the requests
+for help a lost person makes (answered with their next step, query type 0).
 
 Preferences follow a *persona* fixed per simulated human: "ingredients" (the
 human fetches and cooks, the robot plates and serves) or "serving" (the
@@ -111,6 +112,13 @@ PHRASINGS: tuple[Phrasing, ...] = (
     Phrasing("can you serve the soup right now?", "request", None, "soup_ready",
              "serve the soup now"),
 )
+
+HELP_ASKS: tuple[str, ...] = (
+    "what should I do?", "what now?", "what do I do now?", "what next?", "help",
+    "whats my job?", "wat should i do",
+)
+"""What a lost person types to ask for help (the rules backend answers with their next
+step, rules/next_step.py; tests/test_humans.py checks it reads every one so)."""
 
 REQUEST_COOLDOWN_SECONDS = 10.0
 """A request is not repeated within this much game time (the robot needs time to do it)."""
