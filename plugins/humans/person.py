@@ -79,7 +79,7 @@ ADVICE_PATIENCE_SECONDS = 15.0
 """Advice not carried out within this long is judged useless."""
 BLOCKED_TALK = 10.0
 """Being blocked by the robot makes speaking up this many times as likely."""
-ASKING = 2.0
+ASKING = 4.0
 """Default requests for help per lost minute: an assumption (docs/humans.md), not fitted."""
 PACE_SPREAD = 0.35
 """Lognormal shape of the time between key presses."""
@@ -403,9 +403,12 @@ class SimHuman(SimulatedHuman):
 
 
     def _ask_for_help(self, view: HumanView) -> str | None:
-        """Lost, and the chat open: "what should I do?" (not again within the cool-down)."""
+        """Lost, and the chat open: "what should I do?" (not again within the cool-down).
+
+        Not with an instruction on screen: it already says what the robot would have them do.
+        """
         last = self._said_at.get("help")
-        if not self.lost or self._advice is not None or \
+        if not self.lost or self._advice is not None or view.instruction is not None or \
                 (last is not None and view.tick - last < self._cooldown):
             return None
         self._said_at["help"] = view.tick
