@@ -7,6 +7,8 @@ an instruction) is read and trusted as an instruction is.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 from helpers import built_in_pm
 from hrtml_plugins.humans.person import SimHuman
@@ -58,3 +60,20 @@ def test_nobody_asks_at_rate_zero_or_with_the_chat_closed():
     assert quiet.asked_help == 0 and not any(t in HELP_ASKS for t in quiet.said)
     _, closed = _play("inactive", {**LOST, "asking": 30.0})
     assert closed.asked_help == 0 and not closed.said
+
+
+def test_no_request_with_an_instruction_on_screen_nor_twice_within_the_cool_down():
+    lay = load_layout("easy")
+    human = SimHuman(lay, lay.seats.human, 1, {**LOST, "asking": 60.0})
+    session = Session(SessionConfig(layout="easy", mode="passive", human="sim", seed=1),
+                      human, pm=built_in_pm())
+    session.start()
+    view = session.human_view()
+    human.lost = True
+    shown = replace(view, instruction="Please get an onion from the onion dispenser at (6, 2).")
+    assert human._ask_for_help(shown) is None
+    assert human._ask_for_help(view) in HELP_ASKS
+    assert human._ask_for_help(view) is None  # the cool-down
+    human.lost = False
+    later = replace(view, tick=view.tick + 10_000)
+    assert human._ask_for_help(later) is None  # not lost: nothing to ask
