@@ -15,7 +15,6 @@ from hrtml_plugins.llm_backends.rules.understand import classify
 
 from hrtml_core.framework.humans import ScriptedHuman
 from hrtml_core.framework.session import Session, SessionConfig
-from hrtml_core.graph.subtask import Status
 from hrtml_core.reasoning.instructions import instruction
 
 ASKS = ["what should I do?", "what now?", "what next", "help", "what do I do now",
@@ -36,11 +35,14 @@ def _plan(session: Session) -> list[tuple]:
 
 @pytest.mark.parametrize("layout", ["easy", "medium", "hard"])
 @pytest.mark.parametrize("message", ASKS)
-def test_help_request_is_answered_with_the_managers_pick_for_the_human(layout, message):
+def test_help_request_is_answered_with_the_managers_next_assignment_for_the_human(
+        layout, message):
     session = _session(layout)
     situation = session._situation(message=message)
-    step = pick(situation, "human", set())
-    assert step is not None and step.status != Status.SUCCESS
+    assert situation.assigned.get("robot") is None  # free: the Manager lets it pick first
+    robot = pick(situation, "robot", set())
+    step = pick(situation, "human", {robot.id})
+    assert step is not None and step.id != robot.id
     expected = instruction(step, session.layout, session.state.chefs[session.seats.human].cell,
                            session.costs)
     c = classify(message, situation)

@@ -123,6 +123,8 @@ class SimHuman(SimulatedHuman):
         # person more does not shift the draws of their own talk or their key presses.
         self._pick_rng, self._pace_rng, self._talk_rng, know_rng, self._advice_rng = (
             random.Random(root.getrandbits(64)) for _ in range(5))
+        self._help_rng = random.Random(root.getrandbits(64))
+        """Which words a request for help takes: asking does not shift what else they say."""
         self.tick_s = layout.trial.tick_seconds
         self.demand = task_complexity(layout)
         self.gap = max(0.0, 1 - p.skill / self.demand) if self.demand > 0 else 0.0
@@ -414,6 +416,6 @@ class SimHuman(SimulatedHuman):
         self._said_at["help"] = view.tick
         self._awaiting_help = True
         self.asked_help += 1
-        text = self._phrase_rng.choice(HELP_ASKS)
+        text = self._help_rng.choice(HELP_ASKS)
         self._last_plain = "what should I do?"
         return text

@@ -3,8 +3,8 @@
 A lost person asks the robot what to do. Asking back "do you want to change the
 plan?" helps nobody, so the answer is the step the Manager would give the human
 now, worded as the Manager's instruction (`reasoning.instructions.instruction`):
-the step the human already has, else the rules Manager's pick for them
-(`assign.pick`). The answer is a statement, never a question, so the Coordinator
+the step the human already has, else the rules Manager's next assignment for them
+(`assign.assign`, a free robot picking first). The answer is a statement, never a question, so the Coordinator
 leaves nothing pending (the next message is a new one, not an answer to this).
 
 Requests are recognised on the normalized text (normalize.py) by whole-message
@@ -14,8 +14,9 @@ patterns, with the typos people make in these few words folded first.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 
-from hrtml_plugins.llm_backends.rules.assign import pick
+from hrtml_plugins.llm_backends.rules.assign import assign
 
 from hrtml_core.graph.subtask import Status
 from hrtml_core.reasoning.instructions import instruction
@@ -75,10 +76,12 @@ def next_step_answer(situation: Situation) -> str:
         return NO_PLAN
     human = situation.assigned.get("human")
     step = graph.get(human) if human is not None and human in graph else None
-    if step is None or step.status == Status.SUCCESS:
-        robot = situation.assigned.get("robot")
-        step = pick(situation, "human", {robot} if robot is not None else set())
-    if step is None:
-        return NOTHING_NOW
-    cell = situation.state.chefs[situation.human].cell
-    return instruction(step, situation.layout, cell, situation.costs)
+    if step is not None and step.status != Status.SUCCESS:
+        cell = situation.state.chefs[situation.human].cell
+        return instruction(step, situation.layout, cell, situation.costs)
+    # The Manager's next assignment: a free robot picks first, so the step named is not
+    # the one the robot is about to take.
+    free = tuple(who for who in ("robot", "human")
+                 if who == "human" or situation.assigned.get("robot") is None)
+    answer = assign(replace(situation, free=free))
+    return answer.instruction if answer.human_subtask is not None else NOTHING_NOW
