@@ -402,8 +402,6 @@ class SimHuman(SimulatedHuman):
         self._last_plain = phrasing.plain
         return phrasing.text
 
-
-
     def _ask_for_help(self, view: HumanView) -> str | None:
         """Lost, and the chat open: "what should I do?" (not again within the cool-down).
 
