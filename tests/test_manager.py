@@ -161,6 +161,24 @@ def test_a_busy_humans_preferred_step_is_the_robots_last_resort():
     assert a.robot is not None and a.robot.id in onions
 
 
+def test_the_robot_puts_what_it_holds_even_where_the_human_prefers_the_step():
+    """Leaving a put it holds the item for, the robot would set the onion down, be given
+    the put-aside onion's fetch, pick it up again and so on every other tick (seen in 9
+    of 240 trials, for the rest of the trial): it does the step itself."""
+    w = World()
+    a = w.assign()
+    onion = w.layout.positions_of("O")[0].id
+    w.manager.observe(w.graph, [w.event("robot", EventKind.PICKED, onion, "onion")], w.state)
+    w.hold("robot", "onion")
+    put = next(s for s in w.graph.ready() if s.task_type == TaskType.PUTTING
+               and s.item == "onion" and a.robot.id in s.parents)
+    w.graph.apply(SetNotes(ids=[put.id], notes="human prefers onions", preferred="human"))
+    w.manager.release(w.graph, "human")  # a free human, as near the pot as the robot
+    w.place("human", w.state.chefs[w.manager.index("robot")].cell)
+    assert set(w.manager.free()) == {"robot", "human"}
+    assert w.assign().robot.id == put.id
+
+
 def test_status_from_events_and_readiness():
     w = World()
     a = w.assign()

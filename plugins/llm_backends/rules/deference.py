@@ -13,6 +13,9 @@ against the team's progress, one step at a time:
 - the human is **free but far** from it: the robot takes it as it would any step,
   since waiting for them would hold up the soup for longer than the preference is
   worth;
+- the robot **holds what the step uses** (the onion for a put, its dish for plating):
+  it does the step itself, since leaving it means putting the item down, being given
+  the put-aside item's fetch, and taking it up again;
 - the human is **busy** with another step: the robot may take it, after every other
   step of the same soup (`assign._rank`), so the current soup is not left waiting
   for the human to come back.
@@ -24,7 +27,7 @@ planner's actions from each chef's cell, the same table the Manager uses.
 
 from __future__ import annotations
 
-from hrtml_core.graph.subtask import Subtask
+from hrtml_core.graph.subtask import Subtask, TaskType
 from hrtml_core.reasoning.instructions import cost_from
 from hrtml_core.reasoning.requests import Situation
 
@@ -42,6 +45,12 @@ def leave_to_human(s: Subtask, situation: Situation, robot_cost: int) -> bool:
     if they can reach it.
     """
     if s.preferred != "human" or "human" not in situation.free:
+        return False
+    robot = situation.state.chefs[situation.robot]
+    if robot.held is not None and s.task_type != TaskType.MOVING:
+        # The step uses what the robot holds (a put, or plating with its dish): leaving
+        # it, the robot would put the item down, the put-aside item's fetch would come
+        # back to it, and it would take it up again, every other tick, for ever.
         return False
     human = situation.state.chefs[situation.human]
     human_cost = cost_from(s, human.cell, situation.costs)
