@@ -6,7 +6,15 @@ import pytest
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
 
 from hrtml_core.framework.manager import Manager, overdue_limit
-from hrtml_core.graph import AddEmergency, SetNotes, Status, Subtask, SubtaskGraph, TaskType
+from hrtml_core.graph import (
+    AddEmergency,
+    SetNotes,
+    SetParents,
+    Status,
+    Subtask,
+    SubtaskGraph,
+    TaskType,
+)
 from hrtml_core.graph.recipes import standard_subtasks
 from hrtml_core.kitchen import Event, EventKind, Kitchen, load_layout
 from hrtml_core.planning.costs import cost_table
@@ -177,6 +185,20 @@ def test_the_robot_puts_what_it_holds_even_where_the_human_prefers_the_step():
     w.place("human", w.state.chefs[w.manager.index("robot")].cell)
     assert set(w.manager.free()) == {"robot", "human"}
     assert w.assign().robot.id == put.id
+
+
+def test_a_fetch_whose_item_would_wait_in_the_hands_comes_after_one_that_leads_on():
+    w = World("hard")
+    get_tomato = next(s for s in w.graph.subtasks if s.name == "Get tomato")
+    put_tomato = next(s for s in w.graph.subtasks if s.name == "Put tomato in pot")
+    put_onion = next(s for s in w.graph.subtasks if s.name == "Put onion in pot")
+    w.graph.apply(SetParents(id=put_tomato.id, parents=[get_tomato.id, put_onion.id]))
+    w.place("robot", (7, 4))  # at the tomatoes, the far end from the onions
+    w.place("human", (7, 3))
+    w.manager.apply_assignment(w.graph, AssignmentAnswer(
+        robot_subtask=None, human_subtask=put_onion.parents[0]), w.state, w.costs)
+    a = w.assign()
+    assert a.robot is not None and a.robot.item == "onion"
 
 
 def test_status_from_events_and_readiness():

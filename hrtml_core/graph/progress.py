@@ -11,9 +11,14 @@ option for backends that want it (see `Manager`).
 
 from __future__ import annotations
 
-from hrtml_core.graph.subtask import Subtask, TaskType
+from typing import TYPE_CHECKING
+
+from hrtml_core.graph.subtask import Status, Subtask, TaskType
 from hrtml_core.kitchen.layout import Cell, Layout
 from hrtml_core.kitchen.state import Event, EventKind, Item, item_name
+
+if TYPE_CHECKING:
+    from hrtml_core.graph.graph import SubtaskGraph
 
 
 def feasible(subtask: Subtask, held: Item | None, layout: Layout | None = None) -> bool:
@@ -59,3 +64,13 @@ def arrived(subtask: Subtask, cell: Cell) -> bool:
     """A MOVING subtask is done when its chef stands on the destination."""
     return subtask.task_type == TaskType.MOVING and subtask.destination is not None and \
         tuple(subtask.destination) == cell
+
+
+def leads_on(subtask: Subtask, graph: SubtaskGraph) -> bool:
+    """Whether the step after `subtask` can start once it is done (no other parent of
+    that step unfinished). A fetch that does not leaves the chef holding the item, idle,
+    until something else happens (the pot it waits for is emptied, say)."""
+    kids = [k for k in graph.subtasks if subtask.id in k.parents]
+    return not kids or any(all(p == subtask.id or p not in graph or
+                               graph.get(p).status == Status.SUCCESS for p in k.parents)
+                           for k in kids)
