@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hrtml_core.framework.robot import Goal, RobotExecutor
 from hrtml_core.graph.graph import SubtaskGraph
-from hrtml_core.graph.progress import feasible, leads_on
+from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import OPEN_STATUSES, Subtask, TaskType
 from hrtml_core.kitchen.actions import DIRECTIONS, step_cell
 from hrtml_core.kitchen.fluency import critical_cells
@@ -60,12 +60,8 @@ class RobotAgent:
                              if s.status in OPEN_STATUSES)
             wanted_later = any(feasible(s, held, self.layout) for s in mine
                                if s.status.value == "NOT_READY")
-            # Only work that can go on needs the hands: putting a fetched item down to
-            # fetch another that must wait too (the next soup's, for a busy pot) churns:
-            # the put-aside item's fetch comes back, and the chef takes it up again.
             hands_needed = any(s.status in OPEN_STATUSES and s.assignee is None
-                               and feasible(s, None, self.layout) and leads_on(s, graph)
-                               for s in mine)
+                               and feasible(s, None, self.layout) for s in mine)
             if wanted_now or (wanted_later and not (
                     hands_needed and self._holding_idle > STRAY_WAIT)):
                 return None
@@ -121,8 +117,6 @@ class RobotAgent:
             subtask_id: int | None, other_targets: tuple[int, ...] = ()) -> str:
         """One action for this tick; `other_targets`: where the other chef is heading."""
         goal = None
-        if subtask_id is not None:
-            self._holding_idle = 0  # counts idle ticks holding an item: working is not idle
         if subtask_id is not None and graph is not None and subtask_id in graph:
             goal = self.goal_for(graph.get(subtask_id), state)
         elif subtask_id is None:
