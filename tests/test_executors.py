@@ -235,6 +235,8 @@ def test_killing_the_driver_midway_then_rerunning_resumes(local_ray, tmp_path):
     (["--executor", "ray", "--address", "127.0.0.1:1"],
      "error: --address 127.0.0.1:1: no Ray cluster answers there"),
     (["--executor", "ray", "--address", "head-node"], "error: --address 'head-node': give auto, "),
+    (["--executor", "ray", "--address", "10.0.0.1:99999"],
+     "error: --address '10.0.0.1:99999': give auto, "),
     (["--executor", " "], "error: --executor is empty"),
 ])
 def test_bad_executor_options_are_one_line_before_any_work(args, message, tmp_path):

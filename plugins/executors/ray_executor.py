@@ -214,7 +214,7 @@ def check_address(address: str, timeout: float = CONNECT_SECONDS) -> None:
     if address == "auto":
         return
     host, colon, port = address.removeprefix("ray://").rpartition(":")
-    if not colon or not port.isdigit() or not host:
+    if not colon or not port.isdigit() or not host or not 0 < int(port) < 65536:
         raise HrtmlError(f"--address {address!r}: give auto, HOST:PORT (the head's GCS, "
                          "6379 by default) or ray://HOST:PORT (Ray Client, 10001)")
     try:
