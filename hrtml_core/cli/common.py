@@ -17,6 +17,9 @@ EXIT_USER_ERROR = 2
 """The exit status of a user error (an unknown name, a bad file...)."""
 
 
+EMPTY_LLM = "--llm is empty: give a backend (rules, local, auto, PROVIDER/MODEL, ...)"
+"""The one error for an empty --llm, in every command that takes one."""
+
 MAX_PARTICIPANTS = 10_000
 MAX_WORKERS = 64
 
@@ -46,7 +49,7 @@ def bad_trial_options(participants: int, seconds: float | None, workers: int | N
     if workers is not None and not 1 <= workers <= MAX_WORKERS:
         return f"--workers must be 1 to {MAX_WORKERS}, not {workers}"
     if not llm.strip():
-        return "--llm is empty: give a backend (rules, local, auto, PROVIDER/MODEL, ...)"
+        return EMPTY_LLM
     if seconds is not None and not (math.isfinite(seconds)
                                     and 0 < seconds <= MAX_TRIAL_SECONDS):
         return f"--seconds must be a number above 0 and at most {MAX_TRIAL_SECONDS:g}, " \
@@ -102,6 +105,7 @@ QueryOpt = Annotated[int, typer.Option(
 
 
 __all__ = [
+    "EMPTY_LLM",
     "EXIT_USER_ERROR",
     "LOCAL_MODEL_BACKENDS",
     "MAX_PARTICIPANTS",

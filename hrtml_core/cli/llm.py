@@ -11,7 +11,15 @@ from typing import Annotated, Any
 
 import typer
 
-from hrtml_core.cli.common import LayoutOpt, LlmOpt, PromptsOpt, QueryOpt, fail, plugin_manager
+from hrtml_core.cli.common import (
+    EMPTY_LLM,
+    LayoutOpt,
+    LlmOpt,
+    PromptsOpt,
+    QueryOpt,
+    fail,
+    plugin_manager,
+)
 
 llm_app = typer.Typer(help="Reasoning backends: which one --llm picks, and whether it works.",
                       no_args_is_help=True)
@@ -53,7 +61,7 @@ def llm_check(
     from hrtml_core.reasoning.select import choose, prompts_for, resolve_backend
 
     if not llm.strip():
-        raise fail("--llm is empty: give a backend (rules, local, auto, PROVIDER/MODEL, ...)")
+        raise fail(EMPTY_LLM)
     pm = plugin_manager(ctx)
     try:  # a bad value, a missing key, extra or model file: one error line, as in eval
         choice = choose(llm, pm)

@@ -14,6 +14,7 @@ from hrtml_core.framework.coordinator import Reply
 from hrtml_core.framework.humans import RobotMessage
 from hrtml_core.graph.subtask import Status
 from hrtml_core.reasoning.caller import who_answered
+from hrtml_core.reasoning.requests import RequestKind
 from hrtml_core.text import clean_message
 
 if TYPE_CHECKING:
@@ -68,7 +69,7 @@ class Dialogue:
             # The game pauses while the robot thinks; the reply comes on a later tick.
             self.conversation_open = True
             self.runner.submit("chat", lambda: self.coordinator.on_message(text, situation),
-                               self._reply, self.state.timestep, kind="classify_message")
+                               self._reply, self.state.timestep, kind=RequestKind.CLASSIFY.value)
             return None
         reply = self.coordinator.on_message(text, situation)
         self._reply(reply)

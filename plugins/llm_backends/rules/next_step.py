@@ -33,7 +33,7 @@ _TYPOS = {
     "shld": "should", "shoudl": "should", "sould": "should", "shuold": "should",
     "nxt": "next", "nex": "next", "enxt": "next", "nwo": "now", "noe": "now", "nw": "now",
     "hlep": "help", "halp": "help", "hepl": "help", "hlp": "help", "plz": "please",
-    "i": "i", "doo": "do", "od": "do", "jb": "job", "ihandle": "my job",
+    "doo": "do", "od": "do", "jb": "job", "ihandle": "my job",
 }
 _FILLER = {"so", "okay", "ok", "um", "uh", "hmm", "hey", "robot", "please", "then", "well",
            "and", "but", "sorry", "again", "exactly", "actually", "right"}
