@@ -87,3 +87,16 @@ def test_a_question_about_the_plan_still_waits_for_its_answer():
     session = _session()
     reply = session.say("hmm")
     assert reply.kind == "question" and reply.awaiting and session.conversation_open
+
+
+def test_hrtml_chat_labels_the_next_step_an_answer():
+    from typer.testing import CliRunner
+
+    from hrtml_core.cli import make_app
+
+    result = CliRunner().invoke(make_app(), ["chat", "-m", "what now?", "-m", "hello"],
+                                obj=built_in_pm())
+    assert result.exit_code == 0, result.output
+    lines = [line for line in result.stdout.splitlines() if line.startswith("robot (")]
+    assert lines[0].startswith("robot (answer): Please ")
+    assert lines[1].startswith("robot (unsure): ")  # a greeting still gets its question

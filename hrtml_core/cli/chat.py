@@ -28,6 +28,7 @@ def _exchange(session: Any, text: str) -> dict[str, Any]:
     return {
         "query_type": reply.query_type if reply else None,
         "reply": reply.text if reply else "",
+        "reply_kind": reply.kind if reply else "",
         "awaiting_answer": bool(reply and reply.awaiting),
         "graph_before": before,
         "graph_after": coordinator.graph.to_json(),
@@ -81,7 +82,9 @@ def chat_command(
             typer.echo(json.dumps(result, indent=2))
             return
         kind = {0: "unsure", 1: "structure change", 2: "preference", 3: "temporary subtask"}
-        typer.echo(printable(f"robot ({kind.get(result['query_type'], 'answer')}): "
+        label = "answer" if result["reply_kind"] == "answer" else \
+            kind.get(result["query_type"], "answer")  # "what now?" is answered, not unsure
+        typer.echo(printable(f"robot ({label}): "
                              f"{result['reply']}"))
         for line in result["changes"]:
             typer.echo(printable(f"  changed: {line}"))
