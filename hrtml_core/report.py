@@ -162,18 +162,26 @@ def _timeline_figure(plt: Any, metrics: Sequence[TrialMetrics], subtitle: str,
                      path: Path) -> str:
     """Sub-mode over time for a few trials that switched mode; returns the caption that
     says which trials these are and how they were chosen ("" when none switched)."""
-    switched = [m for m in metrics if m.switches > 0]
+    # An adaptive trial records its start as a switch too (adaptive -> its first level):
+    # a trial switched only when its timeline has more than one segment.
+    recorded = [m for m in metrics if m.switches > 0]
+    switched = [m for m in recorded if len(m.timeline) > 1]
+    pool = switched or recorded
     # The trials that changed mode most first, a few from each layout.
-    switched.sort(key=lambda m: (-len(m.timeline), m.mode != "adaptive", m.id))
-    per_layout = max(1, TIMELINE_TRIALS // max(1, len({m.layout for m in switched})))
+    pool.sort(key=lambda m: (-len(m.timeline), m.mode != "adaptive", m.id))
+    per_layout = max(1, TIMELINE_TRIALS // max(1, len({m.layout for m in pool})))
     chosen: list[TrialMetrics] = []
-    for layout in sorted({m.layout for m in switched}, key=layout_rank):
-        chosen += [m for m in switched if m.layout == layout][:per_layout]
+    for layout in sorted({m.layout for m in pool}, key=layout_rank):
+        chosen += [m for m in pool if m.layout == layout][:per_layout]
     chosen = chosen[:TIMELINE_TRIALS]
     if not chosen:
         return ""
-    caption = (f"{len(chosen)} of the {len(switched)} trials that switched mode: those that "
-               f"switched most, up to {per_layout} per layout")
+    if switched:
+        caption = (f"{len(chosen)} of the {len(switched)} trials that switched mode: those "
+                   f"that switched most, up to {per_layout} per layout")
+    else:
+        caption = (f"{len(chosen)} of the {len(recorded)} adaptive trials (none switched "
+                   f"after its start), up to {per_layout} per layout")
     fig, ax = plt.subplots(figsize=(10, 0.55 * len(chosen) + 2.2))
     seconds = all(m.tick_seconds for m in chosen)
     seen: dict[str, Any] = {}

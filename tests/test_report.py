@@ -221,3 +221,24 @@ def test_the_timeline_says_how_its_trials_were_chosen(tmp_path):
                                    "switched most")
     readme = (tmp_path / "out" / "README.txt").read_text()
     assert f"adaptive_timeline.png: the mode in force over time in {rep.timeline}" in readme
+
+
+def test_a_timeline_of_adaptive_trials_that_only_started_says_so(tmp_path):
+    """An adaptive trial stores its start as a switch (adaptive -> its level): the
+    timeline must not call a trial that kept one level all along one that switched."""
+    pytest.importorskip("matplotlib")
+    db = tmp_path / "started.db"
+    with Store(db) as store:
+        trial = store.start_trial(TrialInfo(
+            layout="easy", mode="adaptive", backend="rules", planner="greedy-dfs",
+            human="browser", seed=1, seconds=5, ticks_planned=20, participant="P01",
+            extra={"tick_seconds": 0.25}))
+        for tick in range(20):
+            start = [ModeSwitchRow(from_mode="adaptive", to_mode="superactive")] \
+                if tick == 0 else []
+            store.record_tick(trial, TickRecord(tick=tick, robot_action="stay",
+                                                human_action="stay", mode_switches=start))
+        store.finish_trial(trial, 0, 0)
+    rep = write_report(db, tmp_path / "out")
+    assert rep.timeline == "1 of the 1 adaptive trials (none switched after its start), " \
+                           "up to 8 per layout"
