@@ -48,24 +48,57 @@ def test_report_with_an_empty_out_is_refused(tmp_path: Path) -> None:
 
 # ------------------------------------------------------ a read-only store ----
 
-def _as_someone_else() -> list[str]:
-    """A command prefix that drops root (file permissions do not stop root)."""
-    import os
-    import shutil
-
-    if os.geteuid() != 0:
-        return []
-    if shutil.which("setpriv") is None:
-        pytest.skip("running as root without setpriv: cannot drop to a user permissions bind")
-    return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
-
-
-@pytest.mark.parametrize("what", ["file", "folder"])
-def test_a_read_only_store_is_one_error_before_any_trial(tmp_path: Path, what: str) -> None:
+def _as_someone_else() -> list[str] | None:
+    """A command prefix that drops root (file permissions do not stop root); None when root
+    cannot hand the run to a user who may read this checkout (a clone in a folder only
+    root may enter, as `mktemp -d` makes)."""
     import os
     import shutil
     import subprocess
     import sys
+
+    if os.geteuid() != 0:
+        return []
+    if shutil.which("setpriv") is None:
+        return None
+    prefix = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+    probe = subprocess.run([*prefix, sys.executable, "-c", "import hrtml_core.cli"],
+                           capture_output=True, timeout=120, check=False)
+    return prefix if probe.returncode == 0 else None
+
+
+def _eval_on(db: Path, monkeypatch: pytest.MonkeyPatch) -> tuple[int, str]:
+    """`hrtml eval` on `db` as a user other than the store's owner: its exit status and
+    stderr. Run as that user where it can be; else (root, with a checkout nobody else may
+    read) in this process, with permissions read from the mode bits as for that user."""
+    import os
+    import subprocess
+    import sys
+
+    args = ["eval", "--db", str(db), "--layouts", "easy", "--modes", "passive",
+            "--participants", "2", "--seconds", "5", "--quiet"]
+    prefix = _as_someone_else()
+    if prefix is not None:
+        done = subprocess.run([*prefix, sys.executable, "-m", "hrtml_core.cli", *args],
+                              capture_output=True, text=True, timeout=120, check=False)
+        return done.returncode, done.stderr
+
+    def others_may(path: str | Path, mode: int) -> bool:  # the "other" permission bits
+        bits = os.stat(path).st_mode
+        return all(not mode & flag or bits & other for flag, other in (
+            (os.R_OK, 0o004), (os.W_OK, 0o002), (os.X_OK, 0o001)))
+
+    monkeypatch.setattr(os, "access", others_may)
+    result = runner.invoke(make_app(), args)
+    return result.exit_code, result.stderr
+
+
+@pytest.mark.parametrize("what", ["file", "folder"])
+def test_a_read_only_store_is_one_error_before_any_trial(tmp_path: Path, what: str,
+                                                         monkeypatch: pytest.MonkeyPatch
+                                                         ) -> None:
+    import os
+    import shutil
     import tempfile
 
     from hrtml_core.store import Store
@@ -76,16 +109,12 @@ def test_a_read_only_store_is_one_error_before_any_trial(tmp_path: Path, what: s
     os.chmod(db, 0o444 if what == "file" else 0o666)
     os.chmod(folder, 0o555 if what == "folder" else 0o777)
     try:
-        result = subprocess.run(
-            [*_as_someone_else(), sys.executable, "-m", "hrtml_core.cli", "eval", "--db",
-             str(db), "--layouts", "easy", "--modes", "passive", "--participants", "2",
-             "--seconds", "5", "--quiet"],
-            capture_output=True, text=True, timeout=120, check=False)
+        status, stderr = _eval_on(db, monkeypatch)
     finally:
         os.chmod(folder, 0o755)
         shutil.rmtree(folder)
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
+    assert status == 2, stderr
+    lines = stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: --db {db}"), lines
     assert ("read-only" if what == "file" else "cannot write in the folder") in lines[0]
 
