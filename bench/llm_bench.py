@@ -2,7 +2,7 @@
 
     python bench/llm_bench.py [--llm local] [--n 5] [--layouts easy,medium,...]
                               [--kinds assign,judge_status] [--prompts small] [--cold]
-                              [--json FILE]
+                              [--no-warm] [--json FILE]
 
 For each layout and request kind, `--n` calls go through the full call path a session
 uses (`Reasoner`: the backend's prompt set unless `--prompts` names one, pydantic and
@@ -10,10 +10,13 @@ game validation, up to 3 attempts within the kind's deadline, then the rules fal
 The calls of a layout are situations of one trial (`samples.trial_situation`): the
 state, the graph and the message change from call to call, the kitchen does not, as in
 a session. Kinds are interleaved (call i of every kind, then call i+1), so a kind's
-warm prefix has to survive the other kinds' calls. `--cold` turns the local backend's
-warm prefix off (every call reads its whole prompt: the figures before it). Per kind:
+warm prefix has to survive the other kinds' calls. Before a layout's first call the
+backend is warmed for it as a session's start does (`Reasoner.warm`: the local backend
+reads every template's static part), timed apart; `--no-warm` skips that (the first call
+of each kind then reads its static part). `--cold` turns the local backend's warm prefix
+off altogether (every call reads its whole prompt). Per kind:
 
-- first: the latency of the first call of the kind on the first layout (cold prefix);
+- first: the latency of the first call of the kind on the first layout;
 - p50 / p90 / p95 latency of the other calls (retries included, as the game waits for it);
 - tokens per second: output tokens / time over all calls of the kind (prompt
   processing included, so it is what the game gets, not the decoder's peak);
@@ -47,7 +50,7 @@ sys.path.insert(0, str(ROOT))
 from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import RequestKind
-from hrtml_core.reasoning.samples import trial_situation
+from hrtml_core.reasoning.samples import base_situation, trial_situation
 from hrtml_core.reasoning.select import choose, renderer_for, resolve_backend
 
 LAYOUTS = "easy,medium"
@@ -72,7 +75,7 @@ def _model_of(backend):
 
 
 def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind],
-        prompts: str | None = None, cold: bool = False) -> dict:
+        prompts: str | None = None, cold: bool = False, warm: bool = True) -> dict:
     pm = get_plugin_manager()
     choice = choose(llm, pm)
     backend = resolve_backend(choice, pm)
@@ -86,8 +89,18 @@ def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind],
     render = renderer_for(prompts, backend, pm) or renderer_for("default", backend, pm)
     reasoner = Reasoner(backend, fallback=rules, render=render)
     calls: dict[RequestKind, list] = {k: [] for k in kinds}
+    warming = []
     try:
         for layout in layouts:
+            if warm:  # what a session does at its start (Session.start)
+                before = len(getattr(counter, "warmed", ()))
+                t = time.perf_counter()
+                reasoner.warm(base_situation(layout))
+                done = list(getattr(counter, "warmed", ()))[before:]
+                warming.append({"layout": layout, "s": round(time.perf_counter() - t, 2),
+                                "read": sum(w.read for w in done),
+                                "templates": len(done)})
+                print(f"  warm {layout}: {warming[-1]}", file=sys.stderr, flush=True)
             for i in range(n):
                 for kind in kinds:
                     before = len(getattr(counter, "usage", ()))
@@ -136,7 +149,7 @@ def run(llm: str, n: int, layouts: list[str], kinds: list[RequestKind],
             "outcomes": sorted({c.outcome for c in recs}),
         })
     return {"backend": choice.describe(), "load_s": round(load_s, 2), "cold": cold,
-            "rows": rows}
+            "warm": warming, "rows": rows}
 
 
 def main() -> None:
@@ -149,12 +162,15 @@ def main() -> None:
     parser.add_argument("--prompts", help="a prompt set (default: the backend's own)")
     parser.add_argument("--cold", action="store_true",
                         help="no warm prefix: every call reads its whole prompt")
+    parser.add_argument("--no-warm", action="store_true",
+                        help="no warming at a layout's start (Reasoner.warm)")
     parser.add_argument("--json", type=Path, help="also write the figures to this file")
     args = parser.parse_args()
     kinds = [RequestKind(k) for k in args.kinds.split(",") if k]
     load_before = os.getloadavg()
     start = time.perf_counter()
-    result = run(args.llm, args.n, args.layouts.split(","), kinds, args.prompts, args.cold)
+    result = run(args.llm, args.n, args.layouts.split(","), kinds, args.prompts, args.cold,
+                 warm=not args.no_warm)
     result["wall_s"] = round(time.perf_counter() - start, 1)
     result["loadavg_before"] = [round(x, 2) for x in load_before]
     result["loadavg_after"] = [round(x, 2) for x in os.getloadavg()]
@@ -162,9 +178,13 @@ def main() -> None:
 
     print(f"backend {result['backend']}; model load {result['load_s']} s; "
           f"{args.n} calls per kind and layout; prompts {args.prompts or 'own'}"
-          f"{'; cold (no warm prefix)' if args.cold else ''}; {result['wall_s']} s in all")
+          f"{'; cold (no warm prefix)' if args.cold else ''}"
+          f"{'; no warming at the start' if args.no_warm else ''}; {result['wall_s']} s in all")
     print(f"load average before {result['loadavg_before']}, after {result['loadavg_after']} "
           f"({result['cpus']} CPUs)")
+    for w in result["warm"]:
+        print(f"warmed at the start of {w['layout']}: {w['templates']} templates, "
+              f"{w['read']} prompt tokens read, {w['s']} s")
     head = (f"{'kind':<17} {'1st ms':>7} {'p50 ms':>7} {'p90 ms':>7} {'p95 ms':>7} {'in':>5} "
             f"{'read1':>5} {'read':>5} {'out':>4} {'tries':>5} {'valid':>6}")
     print(head)

@@ -6,7 +6,14 @@ from __future__ import annotations
 
 import json
 
-from hrtml_plugins.llm_backends.composed import Texts, choices, compose
+from hrtml_plugins.llm_backends.composed import (
+    CHANGE,
+    Texts,
+    choices,
+    choices_for,
+    compose,
+    compose_for,
+)
 from hrtml_plugins.llm_backends.guided import Decoder
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -20,7 +27,7 @@ from hrtml_core.reasoning.schemas import admits, answer_schema
 
 def _composed(kind, s, chosen):
     schema = answer_schema(kind, s)
-    value = compose(schema, chosen, Texts(kind, s))
+    value = compose_for(kind, schema, chosen, Texts(kind, s))
     assert admits(schema, value), value
     answer = RESPONSE_MODELS[kind].model_validate(value)
     if kind in EXACT:
@@ -32,7 +39,7 @@ def _composed(kind, s, chosen):
 @given(st.data())
 def test_any_choice_composes_to_an_admitted_answer(data):
     kind, s = data.draw(situations())
-    asked = choices(answer_schema(kind, s))
+    asked = choices_for(kind, answer_schema(kind, s))
     chosen = None if asked is None else data.draw(values(asked))
     _composed(kind, s, chosen)
 
@@ -41,7 +48,7 @@ def test_any_choice_composes_to_an_admitted_answer(data):
 @given(situations(), st.integers(0, 2**32 - 1))
 def test_the_decoder_under_a_choice_schema_composes_valid_answers(case, seed):
     kind, s = case
-    asked = choices(answer_schema(kind, s))
+    asked = choices_for(kind, answer_schema(kind, s))
     if asked is None:
         return
     text = Decoder(RandomEngine(seed), VOCAB, max_tokens=10**6).decode(asked)
@@ -79,3 +86,25 @@ def test_texts_say_what_was_chosen():
            "taker": "human"}
     value = compose(schema, {"revisions": [rev]}, Texts(RequestKind.REVISE, r))
     assert value["reply"] == f"I will leave the onions on counter {counter} for you."
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(["easy", "medium", "hard", "cramped_room"]), st.integers(0, 11),
+       st.data())
+def test_a_suggestion_is_first_a_choice_of_change_with_none_among_them(layout, step, data):
+    s = trial_situation(RequestKind.SUGGEST, layout, step)
+    schema = answer_schema(RequestKind.SUGGEST, s)
+    asked = choices_for(RequestKind.SUGGEST, schema)
+    words = [b["properties"][CHANGE]["const"] for b in asked["anyOf"]]
+    assert words[0] == "none" and "split" in words  # notes can always be suggested
+    assert ("handoff" in words) == (layout == "hard")  # the other kitchens: short ways
+    none = _composed(RequestKind.SUGGEST, s, {CHANGE: "none"})
+    assert none["revisions"] == [] and none["coordinator_suggestion"].strip()
+    answer = RESPONSE_MODELS[RequestKind.SUGGEST].model_validate(none)
+    assert check_answer(RequestKind.SUGGEST, answer, s) == []  # "no change" is accepted
+    picked = data.draw(values(asked))
+    value = _composed(RequestKind.SUGGEST, s, picked)
+    assert (value["revisions"] == []) == (picked[CHANGE] == "none")
+    if picked[CHANGE] == "handoff":
+        assert value["revisions"][0]["op"] == "handoff"
+        assert value["coordinator_suggestion"].startswith(("I could leave", "You could leave"))

@@ -157,8 +157,8 @@ def test_admits_refuses_what_the_schema_leaves_out():
 
 
 def test_handoffs_offer_only_counters_on_the_way_that_both_chefs_reach():
-    s = trial_situation(RequestKind.SUGGEST, "easy", 0)
-    schema = answer_schema(RequestKind.SUGGEST, s)
+    s = trial_situation(RequestKind.REVISE, "easy", 0)  # query type 1: the human asks
+    schema = answer_schema(RequestKind.REVISE, s)
     handoffs = [b for b in schema["properties"]["revisions"]["items"]["anyOf"]
                 if b["properties"]["op"]["const"] == "handoff"]
     assert handoffs
@@ -166,3 +166,40 @@ def test_handoffs_offer_only_counters_on_the_way_that_both_chefs_reach():
         # easy: the counters between the onion dispensers and the pots, not the walls'
         # (counter 5 is in the top wall: nobody can reach it)
         assert b["properties"]["counter"]["enum"] == [9, 10, 16, 17]
+
+
+def _suggested(s) -> list[dict]:
+    schema = answer_schema(RequestKind.SUGGEST, s)
+    items = schema["properties"]["revisions"]["items"]
+    return [b for b in items.get("anyOf", [items]) if b["properties"]["op"]["const"] == "handoff"]
+
+
+def test_a_suggestion_offers_only_handoffs_that_save_steps():
+    from hrtml_plugins.llm_backends.rules.suggest import find_handoff
+
+    from hrtml_core.reasoning.schemas import MIN_SAVING, _saving
+
+    # easy: every way is short, so a hand-off would save nobody anything: none offered,
+    # and "no change" ([]) is what a suggestion can say
+    easy = trial_situation(RequestKind.SUGGEST, "easy", 0)
+    assert _suggested(easy) == [] and find_handoff(easy) is None
+    assert admits(answer_schema(RequestKind.SUGGEST, easy), {
+        "coordinator_suggestion": "Fine as it is.", "preference_suggestion": "",
+        "revisions": []})
+    hard = trial_situation(RequestKind.SUGGEST, "hard", 0)
+    offered = _suggested(hard)
+    assert offered
+    graph = hard.graph
+    for b in offered:
+        props = b["properties"]
+        get = graph.get(props["after"]["const"])
+        dests = [t for k in graph.subtasks if get.id in k.parents and k.item == get.item
+                 for t in k.targets]
+        counters = props["counter"].get("enum", [props["counter"].get("const")])
+        assert props["giver"]["const"] != props["taker"]["const"]
+        assert all(_saving(hard, get, dests, c) >= MIN_SAVING for c in counters)
+    rules = find_handoff(hard)  # the rules' own pick is among them
+    assert any(b["properties"]["after"]["const"] in rules.get_ids
+               and b["properties"]["giver"]["const"] == rules.giver
+               and rules.counter in b["properties"]["counter"].get("enum", [])
+               for b in offered)

@@ -123,7 +123,8 @@ class Session(Dialogue):
 
     # ------------------------------------------------------------- set-up --
     def start(self) -> None:
-        """Check the backend, open the trial in the sink and ask for the first graph."""
+        """Check the backend, open the trial in the sink, warm the backend for this
+        kitchen's prompts (`Reasoner.warm`) and ask for the first graph."""
         if self.started:
             return
         self.started = True
@@ -136,6 +137,7 @@ class Session(Dialogue):
                 ticks_planned=self.ticks_total, participant=self.config.participant,
                 extra={"tick_seconds": self.layout.trial.tick_seconds,
                        "virtual_clock": self.config.virtual_clock}))
+        self.reasoner.warm(self._situation())  # the prompts' fixed parts, before play
         graph = self.coordinator.start_order(self._situation())
         self._log.revisions.append(("initial graph", None, [f"{len(graph)} subtasks"]))
 

@@ -3,7 +3,7 @@
 Two sides:
 
 - the object a factory builds follows :class:`ReasoningBackend` (``name``, ``inline``,
-  ``complete``, ``check_ready``, ``close``); :class:`Backend` gives every part but
+  ``complete``, ``check_ready``, ``warm``, ``close``); :class:`Backend` gives every part but
   ``complete`` a default, so a backend writes only what it has;
 - the registration (``register(name, factory, **claims)`` in ``register_llm_backends``)
   says which ``--llm`` values build it and whether ``auto`` may pick it: the keywords are
@@ -12,7 +12,7 @@ Two sides:
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Literal, Protocol, runtime_checkable
 
@@ -33,8 +33,9 @@ class ReasoningBackend(Protocol):
 
     What a backend offers besides `complete` is declared here, not probed:
     `inline` (answers at once in-process: no thread, no deadline), `check_ready()`
-    (raise a clear `HrtmlError` before play when a key, extra or file is missing) and
-    `close()`. `Backend` gives the defaults.
+    (raise a clear `HrtmlError` before play when a key, extra or file is missing),
+    `warm(requests)` (get ready for a trial's prompts) and `close()`. `Backend` gives
+    the defaults.
     """
 
     name: str
@@ -50,6 +51,13 @@ class ReasoningBackend(Protocol):
 
     def close(self) -> None:
         """Release what the backend holds (connections, threads); called when done."""
+        ...
+
+    def warm(self, requests: Sequence[Request]) -> None:
+        """Prepare for a trial, before its first call: `requests` is one request per
+        prompt template, rendered for the trial's kitchen (the local backend reads each
+        template's static part now, so no first call pays it mid-game). Must not change
+        any answer."""
         ...
 
 
@@ -73,6 +81,9 @@ class Backend:
         return None
 
     def close(self) -> None:
+        return None
+
+    def warm(self, requests: Sequence[Request]) -> None:
         return None
 
 

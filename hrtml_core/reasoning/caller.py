@@ -9,10 +9,11 @@ fallback is recorded. Every call yields a `CallRecord` for the store.
 from __future__ import annotations
 
 import concurrent.futures
+import logging
 import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
@@ -21,6 +22,8 @@ from hrtml_core.reasoning.backend import ReasoningBackend
 from hrtml_core.reasoning.checks import check_answer
 from hrtml_core.reasoning.context import build_context
 from hrtml_core.reasoning.requests import Completion, Context, Request, RequestKind, Situation
+
+log = logging.getLogger(__name__)
 
 DEFAULT_DEADLINES: dict[RequestKind, float] = {
     RequestKind.GENERATE_GRAPH: 60.0,
@@ -33,6 +36,18 @@ DEFAULT_DEADLINES: dict[RequestKind, float] = {
 """Seconds a call may take, retries included, before the fallback answers."""
 
 Renderer = Callable[[RequestKind, Context], list[dict[str, str]]]
+
+WARM_ORDER: tuple[tuple[RequestKind, int | None], ...] = (
+    (RequestKind.GENERATE_GRAPH, None),
+    (RequestKind.ASSIGN, None),
+    (RequestKind.JUDGE, None),
+    (RequestKind.CLASSIFY, None),
+    (RequestKind.REVISE, 1),
+    (RequestKind.REVISE, 2),
+    (RequestKind.REVISE, 3),
+    (RequestKind.SUGGEST, None),
+)
+"""One request per template, in the order a trial first needs them (`Reasoner.warm`)."""
 
 
 @dataclass
@@ -118,6 +133,23 @@ class Reasoner:
         context = build_context(kind, situation)
         messages = self.render(kind, context) if self.render else []
         return Request(kind=kind, context=context, situation=situation, messages=messages)
+
+    def warm(self, situation: Situation) -> int:
+        """Before a trial's first call: hand the backend one request per prompt template
+        (every kind, revise once per query type), rendered for this trial's kitchen, so
+        it can get ready for them (the local backend reads their static parts now rather
+        than in the first call of each kind, mid-game). Best effort: a failure is left to
+        the first calls. Changes no answer. Returns how many requests were handed over."""
+        warm = getattr(self.backend, "warm", None)  # a backend written before warm()
+        if warm is None or self.render is None:
+            return 0
+        requests = [self.prepare(kind, replace(situation, query_type=q))
+                    for kind, q in WARM_ORDER]
+        try:
+            warm(requests)
+        except Exception:  # only a warm-up: the first calls pay instead
+            log.warning("warming the backend for the trial failed", exc_info=True)
+        return len(requests)
 
     def run(self, request: Request) -> CallResult:
         """Ask, validate, retry within the deadline, else fall back. Never raises for a
@@ -275,4 +307,4 @@ def _retry_messages(completion: Completion, problems: list[str]) -> list[dict[st
     ]
 
 
-__all__ = ["DEFAULT_DEADLINES", "CallRecord", "CallResult", "Reasoner", "who_answered"]
+__all__ = ["DEFAULT_DEADLINES", "WARM_ORDER", "CallRecord", "CallResult", "Reasoner", "who_answered"]

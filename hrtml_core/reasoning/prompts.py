@@ -87,6 +87,11 @@ VARIABLES: dict[str, str] = {
     "places": "the kitchen's fixed places by kind, with their position ids (no contents)",
     "contents": "what lies on counters and in pots now, one line each",
     "plan": "the subtask graph, one short line per subtask (no priorities or edge costs)",
+    "plan_steps": "the plan's steps, one short line per subtask, without statuses or "
+                  "assignees (changes only with a revision)",
+    "plan_status": "where the plan stands, one short line: the ids per status, who is on which",
+    "graph_steps": "the subtask graph as in $graph, without statuses or assignees (changes "
+                   "only with a revision)",
 }
 """The variables every template may use, from the request's `Context`."""
 
@@ -95,6 +100,13 @@ STATIC_VARIABLES: frozenset[str] = frozenset({"kind", "layout", "schema", "place
 part* is its text before the first other variable (a partial using one counts as one);
 it is rendered byte-identical on every call of that kind in a trial, so a backend can
 keep it evaluated (the local backend's warm prefix). Prompts put it first."""
+
+STRUCTURE_VARIABLES: frozenset[str] = frozenset({"plan_steps", "graph_steps", "recipe"})
+"""Variables whose text changes only with a revision or a new order: the plan's steps
+(ids, names, places, parents, notes) and the recipe. A template's *structure part* runs
+from its static part to the first variable in neither set; it is byte-identical across
+calls between two revisions, so a call whose plan did not change reads only what follows
+it (statuses, the chefs, the message). Prompts put it right after the static part."""
 
 
 class Messages(list):  # type: ignore[type-arg]
@@ -105,12 +117,21 @@ class Messages(list):  # type: ignore[type-arg]
     """
 
     static: tuple[int, int] | None = None
+    structure: tuple[int, int] | None = None
+    """Where the structure part ends, as ``static`` (the static part included)."""
 
     def static_text(self) -> str:
         """The static part as one string (roles and contents), for comparing calls."""
-        if self.static is None:
+        return self._head(self.static)
+
+    def structure_text(self) -> str:
+        """The static and structure parts as one string, for comparing calls."""
+        return self._head(self.structure)
+
+    def _head(self, cut: tuple[int, int] | None) -> str:
+        if cut is None:
             return ""
-        i, n = self.static
+        i, n = cut
         parts = [f"[{m['role']}]\n{m['content']}" for m in self[:i]]
         if i < len(self):
             parts.append(f"[{self[i]['role']}]\n{self[i]['content'][:n]}")
@@ -174,9 +195,10 @@ class PromptSet:
             values[name] = partial.substitute(values).strip()
         return values
 
-    def dynamic_names(self) -> set[str]:
-        """Variables and partials whose text may change between calls in a trial."""
-        dynamic = set(VARIABLES) - STATIC_VARIABLES
+    def dynamic_names(self, steady: frozenset[str] = STATIC_VARIABLES) -> set[str]:
+        """Variables and partials whose text may change between calls in a trial (with
+        `steady`: the variables taken as not changing)."""
+        dynamic = set(VARIABLES) - steady
         return dynamic | {name for name, partial in self.partials.items()
                           if set(partial.get_identifiers()) & dynamic}
 
@@ -185,16 +207,23 @@ class PromptSet:
         template = self.template_for(kind, context)
         out = Messages({"role": role, "content": text.substitute(values).strip()}
                        for role, text in template.messages)
-        index, head = template.static_split(self.dynamic_names())
-        if index < len(out):
-            prefix = head.substitute(values).lstrip()
-            out.static = (index, len(prefix) if prefix.strip() else 0)
-        else:
-            out.static = (index, 0)
+        out.static = _cut(out, template, self.dynamic_names(), values)
+        out.structure = _cut(out, template,
+                             self.dynamic_names(STATIC_VARIABLES | STRUCTURE_VARIABLES), values)
         return out
 
     def __call__(self, kind: RequestKind, context: Context) -> list[dict[str, str]]:
         return self.render(kind, context)
+
+
+def _cut(out: Messages, template: Template, dynamic: set[str],
+         values: dict[str, str]) -> tuple[int, int]:
+    """Where the rendered text before the first `dynamic` variable ends (message, chars)."""
+    index, head = template.static_split(dynamic)
+    if index < len(out):
+        prefix = head.substitute(values).lstrip()
+        return index, len(prefix) if prefix.strip() else 0
+    return index, 0
 
 
 # ------------------------------------------------------------- loading ----
@@ -337,6 +366,7 @@ def make_renderer(prompt_set: PromptSet | str | Path | None = None,
 __all__ = [
     "DEFAULT_SET",
     "STATIC_VARIABLES",
+    "STRUCTURE_VARIABLES",
     "TEMPLATE_NAMES",
     "VARIABLES",
     "Messages",

@@ -210,7 +210,8 @@ def _handoff_counters(s: Situation, get: Any, puts: list[Any], counters: list[in
 
 def _handoff_op(s: Situation) -> Schema | None:
     """Hand-offs after a GETTING subtask whose item something puts, over an empty
-    counter both chefs reach that lies on the item's way (a branch per subtask)."""
+    counter both chefs reach that lies on the item's way (a branch per subtask and
+    direction: one chef gives, the other takes)."""
     graph = s.graph
     if graph is None:
         return None
@@ -224,8 +225,9 @@ def _handoff_op(s: Situation) -> Schema | None:
                 and k.task_type == TaskType.PUTTING and k.item == n.item]
         near = _handoff_counters(s, n, puts, counters) if puts else []
         if near:
-            branches.append(obj(op=const("handoff"), after=const(n.id), counter=enum(near),
-                                giver=enum(ROLES), taker=enum(ROLES)))
+            branches += [obj(op=const("handoff"), after=const(n.id), giver=const(giver),
+                             taker=const(taker), counter=enum(near))
+                         for giver, taker in (("robot", "human"), ("human", "robot"))]
     return one_of(branches) if branches else None
 
 
@@ -276,8 +278,55 @@ def _revise(s: Situation) -> Schema:
     return obj(revisions=revisions, reply=text(required=True))  # the robot answers something
 
 
+MIN_SAVING = 3
+"""Actions a suggested hand-off must take off its item's way (the rules backend's bar):
+with the two chefs each walking their half at once, the way then takes its longer half."""
+
+
+def _saving(s: Situation, get: Any, dests: list[int], counter: int) -> int | None:
+    """Actions a hand-off over `counter` takes off the way from `get` to `dests`."""
+    direct = _cheapest(s.costs.between(a, d) for a in get.targets for d in dests)
+    via = _cheapest(s.costs.between(a, counter) for a in get.targets)
+    on = _cheapest(s.costs.between(counter, d) for d in dests)
+    if direct is None or via is None or on is None:
+        return None
+    return direct - max(via, on)
+
+
+def suggested_handoffs(s: Situation) -> list[Schema]:
+    """Hand-offs worth suggesting: after a GETTING subtask (not already from a counter)
+    whose item something puts, over an empty counter where the giver, who reaches the
+    item, leaves it and the taker, who reaches where it goes, takes it, saving at least
+    `MIN_SAVING` actions. A branch per subtask and direction; none where no way is long
+    enough to shorten (then "no change" is the sensible suggestion)."""
+    graph = s.graph
+    if graph is None:
+        return []
+    counters = [p.id for p in s.layout.counters if p.cell not in s.state.objects]
+    branches = []
+    for n in graph.subtasks:
+        if n.task_type != TaskType.GETTING or not n.item or n.status == Status.SUCCESS \
+                or any(s.layout.positions[t].is_counter for t in n.targets):
+            continue
+        dests = [t for k in graph.subtasks if n.id in k.parents
+                 and k.task_type == TaskType.PUTTING and k.item == n.item for t in k.targets]
+        for giver, taker in (("robot", "human"), ("human", "robot")):
+            if not any(reaches(s, giver, t) for t in n.targets) \
+                    or not any(reaches(s, taker, d) for d in dests):
+                continue
+            good = [c for c in counters if reaches(s, giver, c) and reaches(s, taker, c)
+                    and (_saving(s, n, dests, c) or 0) >= MIN_SAVING]
+            if good:
+                branches.append(obj(op=const("handoff"), after=const(n.id),
+                                    giver=const(giver), taker=const(taker),
+                                    counter=enum(good)))
+    return branches
+
+
 def _suggest(s: Situation) -> Schema:
-    ops = _branches(_handoff_op(s))
+    """Up to two changes: hand-offs worth making (`suggested_handoffs`), a split of the
+    work as notes; or none (``[]``), a real answer where nothing would help."""
+    ops = suggested_handoffs(s)
     if s.graph is not None and s.graph.subtasks:
         ops.append(_notes_op([n.id for n in s.graph.subtasks]))
     revisions = array(one_of(ops), 0, 2) if ops else const([])
@@ -379,4 +428,5 @@ def _same(a: Any, b: Any) -> bool:
         isinstance(b, list) and len(a) == len(b) and all(map(_same, a, b)))
 
 
-__all__ = ["BUILDERS", "Schema", "admits", "answer_schema", "revision_ops", "subtask_schema"]
+__all__ = ["BUILDERS", "MIN_SAVING", "Schema", "admits", "answer_schema", "revision_ops",
+           "subtask_schema", "suggested_handoffs"]

@@ -13,7 +13,8 @@ subtask's ``name`` as context for the choice that follows it) and without its st
 written by :class:`Texts` from what was chosen (the instruction for the subtask the
 human got, a reply saying what changed). Any value the choice schema admits composes
 to one the full schema admits (a test checks it), so valid by construction still holds;
-a schema with no choice left (``None``) needs no model call at all.
+a schema with no choice left (``None``) needs no model call at all. A suggestion is asked
+as a choice of change first, "none" among them (:func:`suggestion_choices`).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from typing import Any
 from hrtml_core.graph.subtask import TaskType
 from hrtml_core.reasoning.instructions import instruction
 from hrtml_core.reasoning.requests import RequestKind, Situation
-from hrtml_core.reasoning.schemas import SOME_TEXT, Schema, admits, obj
+from hrtml_core.reasoning.schemas import SOME_TEXT, Schema, admits, const, obj, one_of
 
 KEEP_AS_CONTEXT = "name"
 """A const property kept in front of a choice in the same object (what is chosen for)."""
@@ -71,6 +72,56 @@ def choices(schema: Schema, in_branch: bool = False) -> Schema | None:
             return None
         return {**schema, "items": items if items is not None else schema["items"]}
     raise ValueError(f"schema outside the supported subset: {schema!r}")
+
+
+CHANGE = "change"
+"""The suggestion's first choice: which kind of change, or none (`CHANGES`)."""
+CHANGES = {"none": None, "handoff": "handoff", "split": "notes"}
+"""The words of that choice and the revision op each stands for ("none": no change)."""
+
+
+def _change_groups(schema: Schema) -> dict[str, list[Schema]]:
+    """The suggestion's revision branches by the change word they fall under."""
+    revisions = schema["properties"]["revisions"]
+    items = revisions.get("items")
+    ops = [] if not isinstance(items, dict) else items.get("anyOf", [items])
+    return {word: [b for b in ops if b["properties"]["op"].get("const") == op]
+            for word, op in CHANGES.items() if op is not None}
+
+
+def suggestion_choices(schema: Schema) -> Schema | None:
+    """A suggestion as a choice: first the change (``"none"``, ``"handoff"``, ``"split"``,
+    those the situation offers), then, for a change, which one. "No change" is then a
+    word the model scores against the others, not a closing bracket it rarely picks (it
+    proposed a hand-off every time); None when only "none" is offered."""
+    branches = [obj(**{CHANGE: const("none")})]
+    for word, group in _change_groups(schema).items():
+        if group:
+            asked = choices(one_of(group))
+            branches.append(obj(**{CHANGE: const(word)},
+                                **({"revision": asked} if asked is not None else {})))
+    return one_of(branches) if len(branches) > 1 else None
+
+
+def choices_for(kind: RequestKind, schema: Schema) -> Schema | None:
+    """What the model chooses for an answer of `kind` (see `choices`; a suggestion is
+    asked as `suggestion_choices`)."""
+    return suggestion_choices(schema) if kind == RequestKind.SUGGEST else choices(schema)
+
+
+def compose_for(kind: RequestKind, schema: Schema, chosen: Any, texts: Texts) -> Any:
+    """The full answer of `kind` from a value of ``choices_for(kind, schema)``."""
+    if kind != RequestKind.SUGGEST:
+        return compose(schema, chosen, texts)
+    chosen = chosen if isinstance(chosen, dict) else {}
+    group = _change_groups(schema).get(chosen.get(CHANGE, "none"), [])
+    value: dict[str, Any] = {
+        "revisions": [compose(one_of(group), chosen.get("revision"), texts)] if group else []}
+    props = schema["properties"]
+    for key, sub in props.items():
+        if key not in value:
+            value[key] = _fit(texts(key, value), sub)
+    return {key: value[key] for key in props}
 
 
 def compose(schema: Schema, chosen: Any, texts: Texts) -> Any:
@@ -209,14 +260,15 @@ class Texts:
             if rev.get("op") == "handoff":
                 return self._said(rev).replace("I will leave", "I could leave").replace(
                     "Leave the", "You could leave the")
-        return "Our routes look fine; shall we keep passing nothing over?"
+        return "Our ways are short already; let's keep the current plan."
 
     def _preference_suggestion(self, value: dict[str, Any]) -> str:
         for rev in value.get("revisions") or []:
             if rev.get("op") == "notes":
                 names = ", ".join(self._label(i) for i in rev.get("ids", []))
                 return f"How about {names} for the {rev.get('preferred')}?"
-        return "Shall we keep the current split of the work?"
+        return "" if not value.get("revisions") else "Shall we keep the current split of the work?"
 
 
-__all__ = ["Texts", "choices", "compose"]
+__all__ = ["CHANGE", "CHANGES", "Texts", "choices", "choices_for", "compose", "compose_for",
+           "suggestion_choices"]

@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 import random
 import time
+from collections.abc import Sequence
 from typing import Any
 from urllib.parse import parse_qsl
 
@@ -123,6 +124,9 @@ class DegradedBackend(Backend):
 
     def check_ready(self) -> None:
         self.inner.check_ready()
+
+    def warm(self, requests: Sequence[Request]) -> None:
+        self.inner.warm(requests)
 
     def close(self) -> None:
         self.inner.close()

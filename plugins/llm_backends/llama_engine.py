@@ -2,11 +2,14 @@
 
 A prompt is ordered from what never changes in a trial (instructions, the kitchen) to
 what does (the state, the graph, the message); the prompt set says where the static part
-ends (``Messages.static``). After the static part of a kind has been read once, its KV
-cache is saved (a few MB: ``llama_state_seq_get_data``); a later call of that kind
-restores it (milliseconds) and reads only its new tokens. Consecutive calls that share
-a longer prefix with what is in the context already (a retry, the same kind again) reuse
-that instead. ``stats`` counts what was read.
+ends (``Messages.static``). After the static part of a kind has been read once (at the
+start of a trial, :meth:`LlamaEngine.warm`, or at its first call), its KV cache is saved
+(a few MB: ``llama_state_seq_get_data``); a later call of that kind restores it
+(milliseconds) and reads only its new tokens. Each kind's last prompt is saved too, and a
+call restores whichever saved state shares the longest prefix with its prompt: prompts
+put the plan's steps (changed only by a revision) before its statuses, so a call whose
+plan did not change reads only the statuses, the chefs and the message. ``stats`` counts
+what was read.
 
 Everything here runs under the model's lock (one llama.cpp context, one caller at a time).
 """
@@ -152,31 +155,16 @@ class LlamaEngine:
     def read_prompt(self, tokens: list[int], static_len: int, key: str) -> PromptStats:
         """Bring the context to `tokens`, reading as few as possible; logits then follow.
 
-        Of what is in the context, the kind's saved static part and the kind's last
-        prompt (saved after it was read), the longest common prefix with `tokens` is
-        restored; only the rest is read. So a call whose state and graph changed little
-        since the last call of its kind reads little more than what changed.
+        Of what is in the context and every saved state (the static parts of the kinds,
+        each kind's last prompt), the one sharing the longest prefix with `tokens` is
+        restored; only the rest is read. So a call whose plan did not change since the
+        last call of its kind reads only what follows the plan, and the first call of a
+        kind whose static part was warmed (:meth:`warm`) reads only its data. The kind's
+        static part is saved under `key` when it is not yet.
         """
-        model = self.model
         began = time.perf_counter()
         stats = PromptStats(prompt=len(tokens))
-        here = _lcp(model.input_ids[:model.n_tokens], tokens)
-        static = self._saved.get(key)
-        if static is not None:
-            self._saved.move_to_end(key)
-            if _lcp(static.tokens, tokens) < len(static.tokens):
-                static = None  # another static part (another layout): read afresh
-        last = self._saved.get(key + LAST)
-        shared = _lcp(last.tokens, tokens) if last is not None else 0
-        if static is not None and len(static.tokens) > max(here, shared):
-            self._restore(static)
-            here = len(static.tokens)
-            stats.restored = True
-        elif last is not None and shared > here:
-            self._restore(last)
-            here = shared
-            stats.restored = True
-        self._truncate(here)
+        here, stats.restored = self._resume(tokens)
 
         def read(part: list[int]) -> None:
             self.feed(part)
@@ -185,7 +173,7 @@ class LlamaEngine:
         if static_len > here:
             read(tokens[here:static_len])
             here = static_len
-        if static is None and static_len > 0:
+        if static_len > 0 and not self._holds(key, tokens[:static_len]):
             self._truncate(static_len)
             here = static_len
             self._save(key, tokens[:static_len])
@@ -197,6 +185,41 @@ class LlamaEngine:
             self._save(key + LAST, tokens)
         stats.read_s = time.perf_counter() - began
         return stats
+
+    def warm(self, static: list[int], key: str) -> int:
+        """Have a kind's static part read and saved under `key` before its first call
+        (from the longest prefix already known: the small set's kinds share their system
+        message). Returns the tokens read (0 when it was saved already)."""
+        if not static or self._holds(key, static):
+            return 0
+        here, _ = self._resume(static)
+        if here >= len(static):
+            self._truncate(len(static))
+        else:
+            self.feed(static[here:])
+        self._save(key, static)
+        return len(static) - min(here, len(static))
+
+    def _holds(self, key: str, tokens: list[int]) -> bool:
+        saved = self._saved.get(key)
+        return saved is not None and saved.tokens == tokens
+
+    def _resume(self, tokens: list[int]) -> tuple[int, bool]:
+        """Restore the saved state sharing the longest prefix with `tokens` when it shares
+        more than the context; truncate to the shared part. Returns (tokens kept, whether
+        a state was restored)."""
+        model = self.model
+        here = _lcp(model.input_ids[:model.n_tokens].tolist(), tokens)
+        best, shared = None, here
+        for name, saved in self._saved.items():
+            n = _lcp(saved.tokens, tokens)
+            if n > shared:
+                best, shared = name, n
+        if best is not None:
+            self._restore(self._saved[best])
+            self._saved.move_to_end(best)
+        self._truncate(shared)
+        return shared, best is not None
 
     def _truncate(self, n: int) -> None:
         self.model._ctx.kv_cache_seq_rm(0, n, -1)

@@ -22,6 +22,7 @@ import json
 import threading
 import time
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -56,6 +57,19 @@ DEFAULT_THREADS = 2
 DEFAULT_N_CTX = 6144
 """Room for the largest prompt of the default set (revise, about 2,600 tokens on the
 built-in layouts) plus three attempts of its answer and the retry messages."""
+
+
+WARM_LIMIT = 30.0
+"""Seconds warming the templates at the start of a trial may take (`LocalBackend.warm`)."""
+
+
+@dataclass
+class Warmed:
+    """One template warmed at the start of a trial: its key, tokens read, seconds."""
+
+    key: str
+    read: int
+    seconds: float
 
 
 class LocalModelError(HrtmlError):
@@ -189,7 +203,7 @@ class LocalBackend(Backend):
                  temperature: float = 0.0, time_limits: dict[RequestKind, float] | None = None,
                  flash_attn: bool = True, retry_temperature: float = 0.7,
                  warm_prefix: bool = True, compose: bool = True,
-                 calibrate: bool = True) -> None:
+                 calibrate: bool = True, warm_limit: float = WARM_LIMIT) -> None:
         if not llama_available():
             raise LocalModelError("the local backend needs llama-cpp-python, which is not "
                                   f"installed; install the extra: {EXTRA_HINT}")
@@ -225,6 +239,11 @@ class LocalBackend(Backend):
         """The prompt set this model gets unless one is named (``small`` under ~1B)."""
         self.usage: deque[tuple[str, Any]] = deque(maxlen=1000)
         """(kind, PromptStats) per call, newest last: what was read (benchmarks)."""
+        self.warm_limit = warm_limit
+        """Seconds `warm` may spend at the start of a trial (a large model with the
+        default set would take minutes; what is left warms at its first call)."""
+        self.warmed: deque[Warmed] = deque(maxlen=200)
+        """What `warm` read per template, newest last (benchmarks, tests)."""
 
     def loaded(self) -> Loaded:
         return get_loaded(self.model_path, self.n_ctx, self.threads or DEFAULT_THREADS,
@@ -238,8 +257,32 @@ class LocalBackend(Backend):
         """Load the model now, so a file llama.cpp refuses is an error before play."""
         self.loaded()
 
+    def warm(self, requests: Sequence[Request]) -> None:
+        """Read each template's static part now, before the trial's first call: the
+        first call of each kind then reads only its data. Templates already warm (the
+        same layout as the last trial) cost nothing; past `warm_limit` seconds the rest
+        is left to the first calls. What was read is in `warmed`."""
+        if not self.warm_prefix:
+            return
+        began = time.perf_counter()
+        loaded = self.loaded()
+        with loaded.lock:
+            engine = loaded.engine
+            engine.set_threads(self.threads or threads_now(DEFAULT_THREADS))
+            for request in requests:
+                if time.perf_counter() - began > self.warm_limit:
+                    break
+                static = getattr(request.messages, "static", None)
+                if not request.messages or static is None:
+                    continue
+                prompt, static_chars = engine.render(list(request.messages), static)
+                tokens, static_len = engine.prompt_tokens(prompt, static_chars)
+                t = time.perf_counter()
+                read = engine.warm(tokens[:static_len], _key(request))
+                self.warmed.append(Warmed(_key(request), read, time.perf_counter() - t))
+
     def complete(self, request: Request) -> Completion:
-        from hrtml_plugins.llm_backends.composed import Texts, choices, compose
+        from hrtml_plugins.llm_backends.composed import Texts, choices_for, compose_for
         from hrtml_plugins.llm_backends.guided import Decoder
 
         from hrtml_core.reasoning.schemas import answer_schema
@@ -250,17 +293,18 @@ class LocalBackend(Backend):
         if not messages:  # used outside a Reasoner with a renderer: the model's own set
             messages = _own_prompts(self.prompts).render(request.kind, request.context)
         schema = answer_schema(request.kind, request.situation)
-        asked = choices(schema) if self.compose else schema
+        asked = choices_for(request.kind, schema) if self.compose else schema
         texts = Texts(request.kind, request.situation)
         if asked is None:  # nothing to choose: the answer follows from the situation
             self.usage.append((request.kind.value, PromptStats()))
-            return Completion(text=json.dumps(compose(schema, None, texts)), tokens_in=0,
+            return Completion(text=json.dumps(compose_for(request.kind, schema, None, texts)),
+                              tokens_in=0,
                               tokens_out=0, confidence=1.0)
         # A retry (the Reasoner appended the refused answer and the problems) is sampled
         # at a higher temperature: greedy decoding would give the same answer again.
         retry = sum(1 for m in messages if m.get("role") == "user"
                     and m.get("content", "").startswith(RETRY_PREFIX))
-        key = f"{request.kind.value}:{request.context.query_type}"
+        key = _key(request)
         static = getattr(messages, "static", None) if self.warm_prefix else None
         with loaded.lock:
             engine = loaded.engine
@@ -291,9 +335,14 @@ class LocalBackend(Backend):
                                                              decoder.looks)
                 stats.decode_s = time.perf_counter() - began
         if self.compose:
-            text = json.dumps(compose(schema, json.loads(text), texts))
+            text = json.dumps(compose_for(request.kind, schema, json.loads(text), texts))
         return Completion(text=text, tokens_in=stats.prompt, tokens_out=decoder.fed,
                           confidence=decoder.shares[0] if decoder.shares else None)
+
+
+def _key(request: Request) -> str:
+    """The name a template's saved states go by: its kind and, for revise, query type."""
+    return f"{request.kind.value}:{request.context.query_type}"
 
 
 def _without_message(messages: list[dict[str, str]], message: str) -> list[dict[str, str]] | None:

@@ -18,6 +18,7 @@ that fails the checks is retried and then replaced by the rules fallback as alwa
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from hrtml_plugins.llm_backends.rules.backend import RulesBackend
@@ -85,6 +86,10 @@ class RoutedBackend(Backend):
 
     def check_ready(self) -> None:
         self.model.check_ready()
+
+    def warm(self, requests: Sequence[Request]) -> None:
+        """Warm the model for the kinds it may be asked (never generate, assign, judge)."""
+        self.model.warm([r for r in requests if r.kind not in RULES_ONLY])
 
     def close(self) -> None:
         self.model.close()
