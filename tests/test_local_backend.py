@@ -127,6 +127,45 @@ def test_the_warm_prefix_reads_less_and_answers_the_same(check, pm):
     assert answers[True] == answers[False]  # greedy: the cache changes the cost only
 
 
+def _session_calls(backend, pm, warm: bool) -> list[str]:
+    """Calls of every kind over three situations of one trial on easy, as a session
+    makes them (warmed first, or not), greedy: their answers."""
+    from hrtml_core.reasoning.samples import base_situation, trial_situation
+
+    backend.loaded().engine.forget()  # nothing saved by the tests before
+    reasoner = Reasoner(backend, fallback=RulesBackend(), render=make_renderer("small", pm),
+                        deadlines={k: 300 for k in RequestKind})
+    try:
+        if warm:
+            reasoner.warm(base_situation("easy"))
+        return [reasoner.call(kind, trial_situation(kind, "easy", step)).record.response_json
+                for step in range(3) for kind in RequestKind]
+    finally:
+        reasoner.close()
+
+
+def test_warming_reads_each_static_part_once_and_changes_no_answer(check, pm):
+    from hrtml_core.reasoning.samples import base_situation
+
+    backend = local.LocalBackend(time_limits={k: 300 for k in RequestKind})
+    cold = _session_calls(backend, pm, warm=False)
+    firsts = {kind: u.evaluated for kind, u in list(backend.usage)[:len(RequestKind)]}
+    warmed = _session_calls(backend, pm, warm=True)
+    assert warmed == cold  # the cache changes the cost only
+    warm = list(backend.warmed)[-8:]
+    assert len(warm) == 8 and warm[0].read > 0
+    # The small set's kinds share their system message, and its three revise templates
+    # their whole static part: each is read once.
+    assert [w.read for w in warm if w.key.startswith("revise_graph:")][1:] == [0, 0]
+    later = {kind: u.evaluated for kind, u in list(backend.usage)[-3 * len(RequestKind):]
+             [:len(RequestKind)]}
+    for kind, read in later.items():  # the first calls read only their data
+        assert read < firsts[kind] or firsts[kind] == 0, (kind, read, firsts[kind])
+    assert sum(firsts.values()) - sum(later.values()) > 1000  # the static parts, ~300 each
+    Reasoner(backend, render=make_renderer("small", pm)).warm(base_situation("easy"))
+    assert [w.read for w in list(backend.warmed)[-8:]] == [0] * 8  # warm already
+
+
 def test_a_model_under_1b_gets_the_small_prompt_set(check):
     backend = local.LocalBackend()
     assert backend.info.parameters == 134_515_008 and backend.prompts == "small"

@@ -120,6 +120,12 @@ class Messages(list):  # type: ignore[type-arg]
     structure: tuple[int, int] | None = None
     """Where the structure part ends, as ``static`` (the static part included)."""
 
+    def __add__(self, more: list) -> Messages:  # type: ignore[override]
+        """More messages after these (a retry's): the parts stay where they were."""
+        out = Messages([*self, *more])
+        out.static, out.structure = self.static, self.structure
+        return out
+
     def static_text(self) -> str:
         """The static part as one string (roles and contents), for comparing calls."""
         return self._head(self.static)

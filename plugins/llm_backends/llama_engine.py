@@ -41,6 +41,18 @@ class Saved:
 
 
 @dataclass
+class Prompt:
+    """A prompt's tokens and where it may be cut: the segments it is always read in."""
+
+    tokens: list[int]
+    cuts: list[int]
+    """Canonical segment ends (ascending, inside the prompt): message ends in the static
+    part, the static part's end, the structure part's end."""
+    static: int = 0
+    """Tokens of the static part (0: not known)."""
+
+
+@dataclass
 class PromptStats:
     """Per call: tokens in the prompt, read now, reused (restored or still in the context)."""
 
@@ -127,87 +139,100 @@ class LlamaEngine:
         return Jinja2ChatFormatter(template=template, eos_token=text(self.model.token_eos()),
                                    bos_token=text(self.model.token_bos()))
 
-    def render(self, messages: list[dict[str, str]], static: tuple[int, int] | None
-               ) -> tuple[str, int]:
-        """The prompt text for `messages`, and where its static part ends (characters)."""
+    def render(self, messages: list[dict[str, str]], cuts: list[tuple[int, int]]
+               ) -> tuple[str, list[int]]:
+        """The prompt text for `messages`, and where each of `cuts` (message, character,
+        in order) falls in it (characters)."""
         marked = [dict(m) for m in messages]
-        if static is not None and static[0] < len(marked):
-            i, at = static
-            content = marked[i]["content"]
-            marked[i]["content"] = content[:at] + SENTINEL + content[at:]
+        for i, at in sorted(cuts, reverse=True):
+            if i < len(marked):
+                content = marked[i]["content"]
+                marked[i]["content"] = content[:at] + SENTINEL + content[at:]
         if self.formatter is not None:
             prompt = self.formatter(messages=marked).prompt
         else:
             prompt = "".join(f"{m['role']}: {m['content']}\n" for m in marked) + "assistant: "
-        cut = prompt.find(SENTINEL)
-        return prompt.replace(SENTINEL, ""), (max(cut, 0))
+        parts = prompt.split(SENTINEL)
+        ends = [len("".join(parts[:k + 1])) for k in range(len(parts) - 1)]
+        return "".join(parts), ends
 
-    def prompt_tokens(self, prompt: str, static_chars: int) -> tuple[list[int], int]:
-        """The prompt's tokens, and how many of them are the static part."""
-        tokens = self.model.tokenize(prompt.encode("utf-8"), add_bos=True, special=True)
-        if static_chars <= 0:
-            return tokens, 0
-        head = self.model.tokenize(prompt[:static_chars].encode("utf-8"), add_bos=True,
-                                   special=True)
-        return tokens, _lcp(head, tokens)
+    def prompt(self, messages: list[dict[str, str]], static: tuple[int, int] | None,
+               structure: tuple[int, int] | None = None) -> Prompt:
+        """The prompt's tokens and its canonical cuts: the end of each whole message in
+        the static part, the static part's end and the structure part's end."""
+        cuts = [(i, len(m["content"])) for i, m in enumerate(messages)
+                if static is not None and i < static[0]]
+        marks = [*cuts, *(c for c in (static, structure) if c is not None)]
+        text, chars = self.render(messages, marks)
+        tokens = self.model.tokenize(text.encode("utf-8"), add_bos=True, special=True)
+        at = [self._token_cut(text, c, tokens) for c in chars]
+        static_len = at[len(cuts)] if static is not None else 0
+        return Prompt(tokens, sorted({c for c in at if 0 < c < len(tokens)}), static_len)
+
+    def _token_cut(self, text: str, chars: int, tokens: list[int]) -> int:
+        head = self.model.tokenize(text[:chars].encode("utf-8"), add_bos=True, special=True)
+        return _lcp(head, tokens)
 
     # ------------------------------------------------------ warm prefix --
-    def read_prompt(self, tokens: list[int], static_len: int, key: str) -> PromptStats:
-        """Bring the context to `tokens`, reading as few as possible; logits then follow.
+    def read_prompt(self, prompt: Prompt, key: str) -> PromptStats:
+        """Bring the context to the prompt, reading as little as possible; logits follow.
 
         Of what is in the context and every saved state (the static parts of the kinds,
-        each kind's last prompt), the one sharing the longest prefix with `tokens` is
-        restored; only the rest is read. So a call whose plan did not change since the
+        each kind's last prompt), the one sharing the longest prefix with the prompt is
+        restored, up to the last of the prompt's cuts it covers; the rest is read a
+        segment (cut to cut) at a time. So a call whose plan did not change since the
         last call of its kind reads only what follows the plan, and the first call of a
-        kind whose static part was warmed (:meth:`warm`) reads only its data. The kind's
-        static part is saved under `key` when it is not yet.
+        kind whose static part was warmed (:meth:`warm`) reads only its data.
+
+        Reading always in the same segments, whatever was cached, keeps answers the same
+        with and without the cache: llama.cpp's numbers for a token depend a little on
+        the batch it was read in (a batch under 64 tokens takes another kernel), enough
+        to flip a close choice. The kind's static part is saved under `key` when it is
+        not yet.
         """
         began = time.perf_counter()
+        tokens = prompt.tokens
         stats = PromptStats(prompt=len(tokens))
-        here, stats.restored = self._resume(tokens)
-
-        def read(part: list[int]) -> None:
-            self.feed(part)
-            stats.evaluated += len(part)
-
-        if static_len > here:
-            read(tokens[here:static_len])
-            here = static_len
-        if static_len > 0 and not self._holds(key, tokens[:static_len]):
-            self._truncate(static_len)
-            here = static_len
-            self._save(key, tokens[:static_len])
-        if here >= len(tokens):  # all cached: read the last token again for its logits
-            here = len(tokens) - 1
-            self._truncate(here)
-        read(tokens[here:])
+        here, stats.restored = self._resume(tokens, prompt.cuts)
+        for cut in [*prompt.cuts, len(tokens)]:
+            if cut > here:
+                self.feed(tokens[here:cut])
+                stats.evaluated += cut - here
+                here = cut
+            if cut == prompt.static and not self._holds(key, tokens[:cut]):
+                self._save(key, tokens[:cut])
         if self.keep_last:
             self._save(key + LAST, tokens)
         stats.read_s = time.perf_counter() - began
         return stats
 
-    def warm(self, static: list[int], key: str) -> int:
+    def warm(self, prompt: Prompt, key: str) -> int:
         """Have a kind's static part read and saved under `key` before its first call
         (from the longest prefix already known: the small set's kinds share their system
         message). Returns the tokens read (0 when it was saved already)."""
+        static = prompt.tokens[:prompt.static]
         if not static or self._holds(key, static):
             return 0
-        here, _ = self._resume(static)
-        if here >= len(static):
-            self._truncate(len(static))
-        else:
-            self.feed(static[here:])
+        cuts = [c for c in prompt.cuts if c <= prompt.static]
+        here, _ = self._resume(static, cuts, whole=True)
+        read = 0
+        for cut in cuts:
+            if cut > here:
+                self.feed(static[here:cut])
+                read += cut - here
+                here = cut
         self._save(key, static)
-        return len(static) - min(here, len(static))
+        return read
 
     def _holds(self, key: str, tokens: list[int]) -> bool:
         saved = self._saved.get(key)
         return saved is not None and saved.tokens == tokens
 
-    def _resume(self, tokens: list[int]) -> tuple[int, bool]:
-        """Restore the saved state sharing the longest prefix with `tokens` when it shares
-        more than the context; truncate to the shared part. Returns (tokens kept, whether
-        a state was restored)."""
+    def _resume(self, tokens: list[int], cuts: list[int], whole: bool = False
+                ) -> tuple[int, bool]:
+        """Bring the context to the longest prefix of `tokens` known (in the context or a
+        saved state) that ends at one of `cuts` (before the last token, for its logits,
+        unless `whole`). Returns (tokens kept, whether a state was restored)."""
         model = self.model
         here = _lcp(model.input_ids[:model.n_tokens].tolist(), tokens)
         best, shared = None, here
@@ -215,11 +240,14 @@ class LlamaEngine:
             n = _lcp(saved.tokens, tokens)
             if n > shared:
                 best, shared = name, n
-        if best is not None:
+        limit = len(tokens) if whole else len(tokens) - 1
+        keep = max((c for c in cuts if c <= min(shared, limit)), default=0)
+        restored = best is not None and keep > here
+        if restored:
             self._restore(self._saved[best])
             self._saved.move_to_end(best)
-        self._truncate(shared)
-        return shared, best is not None
+        self._truncate(keep)
+        return keep, restored
 
     def _truncate(self, n: int) -> None:
         self.model._ctx.kv_cache_seq_rm(0, n, -1)
@@ -257,4 +285,4 @@ class LlamaEngine:
         self._truncate(0)
 
 
-__all__ = ["LlamaEngine", "PromptStats", "threads_now"]
+__all__ = ["LlamaEngine", "Prompt", "PromptStats", "threads_now"]

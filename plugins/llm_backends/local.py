@@ -272,13 +272,12 @@ class LocalBackend(Backend):
             for request in requests:
                 if time.perf_counter() - began > self.warm_limit:
                     break
-                static = getattr(request.messages, "static", None)
+                static, structure = _parts(request.messages)
                 if not request.messages or static is None:
                     continue
-                prompt, static_chars = engine.render(list(request.messages), static)
-                tokens, static_len = engine.prompt_tokens(prompt, static_chars)
+                prompt = engine.prompt(list(request.messages), static, structure)
                 t = time.perf_counter()
-                read = engine.warm(tokens[:static_len], _key(request))
+                read = engine.warm(prompt, _key(request))
                 self.warmed.append(Warmed(_key(request), read, time.perf_counter() - t))
 
     def complete(self, request: Request) -> Completion:
@@ -298,30 +297,34 @@ class LocalBackend(Backend):
         if asked is None:  # nothing to choose: the answer follows from the situation
             self.usage.append((request.kind.value, PromptStats()))
             return Completion(text=json.dumps(compose_for(request.kind, schema, None, texts)),
-                              tokens_in=0,
-                              tokens_out=0, confidence=1.0)
+                              tokens_in=0, tokens_out=0, confidence=1.0)
         # A retry (the Reasoner appended the refused answer and the problems) is sampled
         # at a higher temperature: greedy decoding would give the same answer again.
         retry = sum(1 for m in messages if m.get("role") == "user"
                     and m.get("content", "").startswith(RETRY_PREFIX))
         key = _key(request)
-        static = getattr(messages, "static", None) if self.warm_prefix else None
+        # The parts are cut the same with or without the warm prefix: a prompt is always
+        # read in the same segments, so the cache changes the cost, never the answer.
+        static, structure = _parts(messages)
         with loaded.lock:
             engine = loaded.engine
-            prompt, static_chars = engine.render(list(messages), static)
-            tokens, static_len = engine.prompt_tokens(prompt, static_chars)
+            prompt = engine.prompt(list(messages), static, structure)
             engine.set_threads(self.threads or threads_now(DEFAULT_THREADS))
             engine.keep_last = self.warm_prefix
             if not self.warm_prefix:
                 engine.forget()
-            prior = None
+            prior, blank = None, None
             neutral = _without_message(list(messages), request.context.message) \
                 if self.calibrate and request.kind == RequestKind.CLASSIFY else None
             if neutral is not None:
-                blank, blank_static = engine.render(neutral, static)
-                engine.read_prompt(*engine.prompt_tokens(blank, blank_static), key)
+                blank = engine.read_prompt(engine.prompt(neutral, static, structure), key)
                 prior = Decoder(engine, loaded.vocab).peek(asked)
-            stats = engine.read_prompt(tokens, static_len, key)
+                if not self.warm_prefix:
+                    engine.forget()
+            stats = engine.read_prompt(prompt, key)
+            if blank is not None:  # the calibration's read is part of the call's cost
+                stats.evaluated += blank.evaluated
+                stats.read_s += blank.read_s
             self.usage.append((request.kind.value, stats))  # filled in as it goes
             decoder = Decoder(engine, loaded.vocab, calibration=prior,
                               temperature=self.retry_temperature if retry else self.temperature,
@@ -338,6 +341,11 @@ class LocalBackend(Backend):
             text = json.dumps(compose_for(request.kind, schema, json.loads(text), texts))
         return Completion(text=text, tokens_in=stats.prompt, tokens_out=decoder.fed,
                           confidence=decoder.shares[0] if decoder.shares else None)
+
+
+def _parts(messages: Any) -> tuple[tuple[int, int] | None, tuple[int, int] | None]:
+    """Where a prompt set said the static and structure parts end (None: not said)."""
+    return getattr(messages, "static", None), getattr(messages, "structure", None)
 
 
 def _key(request: Request) -> str:
