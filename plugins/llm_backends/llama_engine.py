@@ -157,17 +157,22 @@ class LlamaEngine:
         return "".join(parts), ends
 
     def prompt(self, messages: list[dict[str, str]], static: tuple[int, int] | None,
-               structure: tuple[int, int] | None = None) -> Prompt:
+               structure: tuple[int, int] | None = None,
+               more: tuple[tuple[int, int], ...] = ()) -> Prompt:
         """The prompt's tokens and its canonical cuts: the end of each whole message in
-        the static part, the static part's end and the structure part's end."""
-        cuts = [(i, len(m["content"])) for i, m in enumerate(messages)
+        the static part, the static part's end, the structure part's end, and `more`
+        (message, character) where the caller needs one (classify: where the message
+        starts, which its calibration prompt without the message shares)."""
+        ends = [(i, len(m["content"])) for i, m in enumerate(messages)
                 if static is not None and i < static[0]]
-        marks = [*cuts, *(c for c in (static, structure) if c is not None)]
-        text, chars = self.render(messages, marks)
+        marks = sorted({*ends, *(c for c in (static, structure) if c is not None), *more})
+        inside = [m for m in marks if m[0] < len(messages)]  # the others: the whole prompt
+        text, chars = self.render(messages, inside)
         tokens = self.model.tokenize(text.encode("utf-8"), add_bos=True, special=True)
-        at = [self._token_cut(text, c, tokens) for c in chars]
-        static_len = at[len(cuts)] if static is not None else 0
-        return Prompt(tokens, sorted({c for c in at if 0 < c < len(tokens)}), static_len)
+        at = dict.fromkeys(marks, len(tokens))
+        at.update(zip(inside, (self._token_cut(text, c, tokens) for c in chars), strict=True))
+        return Prompt(tokens, sorted({c for c in at.values() if 0 < c < len(tokens)}),
+                      at[static] if static is not None else 0)
 
     def _token_cut(self, text: str, chars: int, tokens: list[int]) -> int:
         head = self.model.tokenize(text[:chars].encode("utf-8"), add_bos=True, special=True)

@@ -308,16 +308,23 @@ class LocalBackend(Backend):
         static, structure = _parts(messages)
         with loaded.lock:
             engine = loaded.engine
-            prompt = engine.prompt(list(messages), static, structure)
+            at = _message_at(list(messages), request.context.message) \
+                if self.calibrate and request.kind == RequestKind.CLASSIFY else None
+            # Cut at the start of the message's line: the calibration prompt (without the
+            # message) shares everything before it, tokenised the same.
+            more = ((at[0], messages[at[0]]["content"].rfind("\n", 0, at[1]) + 1),) \
+                if at is not None else ()
+            prompt = engine.prompt(list(messages), static, structure, more)
             engine.set_threads(self.threads or threads_now(DEFAULT_THREADS))
             engine.keep_last = self.warm_prefix
             if not self.warm_prefix:
                 engine.forget()
             prior, blank = None, None
             neutral = _without_message(list(messages), request.context.message) \
-                if self.calibrate and request.kind == RequestKind.CLASSIFY else None
-            if neutral is not None:
-                blank = engine.read_prompt(engine.prompt(neutral, static, structure), key)
+                if at is not None else None
+            if neutral is not None:  # it shares everything before the message: a cut
+                blank = engine.read_prompt(engine.prompt(neutral, static, structure, more),
+                                           key)
                 prior = Decoder(engine, loaded.vocab).peek(asked)
                 if not self.warm_prefix:
                     engine.forget()
@@ -353,13 +360,22 @@ def _key(request: Request) -> str:
     return f"{request.kind.value}:{request.context.query_type}"
 
 
+def _message_at(messages: list[dict[str, str]], message: str) -> tuple[int, int] | None:
+    """Where the human's message starts in the last message (None if it is not there
+    verbatim)."""
+    if not message.strip() or not messages or message not in messages[-1].get("content", ""):
+        return None
+    return len(messages) - 1, messages[-1]["content"].rindex(message)
+
+
 def _without_message(messages: list[dict[str, str]], message: str) -> list[dict[str, str]] | None:
     """The messages with the human's message left out of the last one (None if it is not
     there verbatim): the prompt a label prior is read from."""
-    if not message.strip() or not messages or message not in messages[-1].get("content", ""):
+    where = _message_at(messages, message)
+    if where is None:
         return None
     last = dict(messages[-1])
-    at = last["content"].rindex(message)
+    at = where[1]
     last["content"] = last["content"][:at] + last["content"][at + len(message):]
     return [*messages[:-1], last]
 
