@@ -96,6 +96,8 @@ class Decoder:
         probability (1.0: no doubt). The first is a classification's confidence."""
         self._quote = engine.tokenize('"')
         self._peeking = False
+        self._held: list[int] = []
+        """Chosen tokens not read yet (read with the next forced text)."""
 
     # --------------------------------------------------------- plumbing --
     def decode(self, schema: dict[str, Any]) -> str:
@@ -125,13 +127,15 @@ class Decoder:
             raise DecodeError(f"decoding stopped at the deadline ({self.fed} tokens)")
         if self.fed > self.max_tokens:
             raise DecodeError(f"the answer passed {self.max_tokens} tokens")
+        tokens, self._held = self._held, []
         if self.pending:
-            tokens = self.engine.tokenize(self.pending)
-            self.engine.feed(tokens)
-            self.fed += len(tokens)
-            self.forced += len(tokens)
+            forced = self.engine.tokenize(self.pending)
+            tokens += forced
+            self.fed += len(forced)
+            self.forced += len(forced)
             self.out.append(self.pending)
             self.pending = ""
+        self.engine.feed(tokens)  # the chosen token and the forced text after it: one pass
         logits = self.engine.logits()
         if self.looks == 0 and self.calibration is not None:
             logits = logits - self.calibration
@@ -141,7 +145,9 @@ class Decoder:
         return logits
 
     def _take(self, token: int) -> None:
-        self.engine.feed([token])
+        """Write a chosen token; it is read with the forced text that follows it, at the
+        next decision (a model pass per decision, not two)."""
+        self._held.append(token)
         self.fed += 1
         self.chosen += 1
         self.out.append(self.vocab.pieces[token])
