@@ -260,6 +260,8 @@ class Texts:
             if rev.get("op") == "handoff":
                 return self._said(rev).replace("I will leave", "I could leave").replace(
                     "Leave the", "You could leave the")
+        if value.get("revisions"):  # a split of the work, no hand-off
+            return "Our ways are short already; nothing needs passing over a counter."
         return "Our ways are short already; let's keep the current plan."
 
     def _preference_suggestion(self, value: dict[str, Any]) -> str:
