@@ -117,24 +117,21 @@ class PlanLine:
 
     def steps_line(self) -> str:
         """The line without status or assignee: "[1] Put onion in pot @3,24, after 0"."""
-        words = [f"[{self.sid}] {self.name} {self.where}"]
-        if self.parents != "-":
-            words.append(f"after {self.parents}")
-        if self.prefers:
-            words.append(f"prefers {self.prefers}")
-        if self.notes:
-            words.append(f"note: {self.notes}")
-        return ", ".join(words)
+        return self._line(now=False)
 
     def compact(self) -> str:
         """The line with its status and assignee: "[1] Put onion in pot @3,24 waiting,
         after 0, prefers human"."""
-        words = [f"[{self.sid}] {self.name} {self.where} {self.status_word}"]
+        return self._line(now=True)
+
+    def _line(self, now: bool) -> str:
+        status = f" {self.status_word}" if now else ""
+        words = [f"[{self.sid}] {self.name} {self.where}{status}"]
         if self.parents != "-":
             words.append(f"after {self.parents}")
         if self.prefers:
             words.append(f"prefers {self.prefers}")
-        if self.assignee:
+        if now and self.assignee:
             words.append(f"assigned to {self.assignee}")
         if self.notes:
             words.append(f"note: {self.notes}")
