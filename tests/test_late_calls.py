@@ -51,7 +51,10 @@ class Slow(Backend):
 def test_a_slow_backend_has_every_call_it_answered_in_the_store(tmp_path, broken):
     backend = Slow(4.0, broken)
     store = Store(tmp_path / "s.db")
-    session = Session(SessionConfig(layout="easy", mode="passive", seconds=20),
+    # Without asking ahead, the robot's last assign is still on its way at the end (with
+    # it, the last one may be answered in time: tests/test_ask_ahead.py has that case).
+    session = Session(SessionConfig(layout="easy", mode="passive", seconds=20,
+                                    ask_ahead=False),
                       ScriptedHuman(), pm=built_in_pm(), sink=store, backend=backend)
     summary = session.run()
     calls = store.backend_calls(summary.trial_id)

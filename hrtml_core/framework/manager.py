@@ -120,9 +120,13 @@ class Manager:
                 self._assigned[role] = None
 
     # ---------------------------------------------------------- assigning --
-    def prepare(self, graph: SubtaskGraph, situation: Situation) -> Situation | None:
-        """The situation for an ASSIGN request; None when nobody needs a subtask."""
-        free = self.free()
+    def prepare(self, graph: SubtaskGraph, situation: Situation, skip: tuple[str, ...] = ()
+                ) -> Situation | None:
+        """The situation for an ASSIGN request; None when nobody needs a subtask.
+
+        `skip`: free chefs not to ask for (the robot, while its next subtask is being
+        asked ahead: `framework.ahead`)."""
+        free = tuple(r for r in self.free() if r not in skip)
         if not free or not graph.ready():
             return None
         return replace(situation, graph=graph, free=free, assigned=dict(self._assigned))

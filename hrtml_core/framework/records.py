@@ -17,11 +17,14 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from hrtml_core.kitchen.seats import Role
 
 Sender = Literal["robot", "human", "system"]
-Outcome = Literal["ok", "invalid", "error", "timeout", "fallback", "late", "cancelled"]
+Outcome = Literal["ok", "invalid", "error", "timeout", "fallback", "late", "cancelled",
+                  "discarded"]
 """How a call ended. ``fallback``: the rules answered instead. ``late``: the answer came
 after the trial's last tick and was never applied (``fallback`` still says whether it was
-the rules' answer). ``cancelled``: still running when the trial ended."""
-UNAPPLIED: tuple[Outcome, ...] = ("late", "cancelled")
+the rules' answer). ``cancelled``: still running when the trial ended. ``discarded``: an
+answer asked ahead (`framework.ahead`) that was not takeable when the chef was free, or
+never needed."""
+UNAPPLIED: tuple[Outcome, ...] = ("late", "cancelled", "discarded")
 
 
 def json_default(value: Any) -> Any:

@@ -29,6 +29,8 @@ from typing import Any
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.framework.agent import RobotAgent
+from hrtml_core.framework.ahead import LABEL as AHEAD
+from hrtml_core.framework.ahead import AskAhead, labelled
 from hrtml_core.framework.calls import CallRunner
 from hrtml_core.framework.capability import Estimates
 from hrtml_core.framework.coordinator import Coordinator
@@ -92,6 +94,11 @@ class Session(Dialogue):
         self.manager = Manager(self.reasoner, robot=self.seats.robot, record=self._note_call,
                                use_judge=config.judge)
         self.agent = RobotAgent(self.layout, planner, self.seats.robot, seed=config.seed)
+        self.ahead = AskAhead(config.ask_ahead and not self.reasoner.inline,
+                              self.layout.trial.tick_seconds)
+        """The robot's next assignment asked while it works (slow backends only)."""
+        self._assign_for: tuple[str, ...] = ()
+        """The chefs the ASSIGN call on its way was asked for."""
         self.state: KitchenState = self.kitchen.reset()
         self.score = self.soups = 0
         self.robot_messages = self.human_messages = 0
@@ -160,6 +167,7 @@ class Session(Dialogue):
         self.fallbacks += int(record.fallback)
         self._log.calls.append(record)
         self.estimates.called(record, self.layout.trial.tick_seconds)
+        self.ahead.observe(record)
 
     # -------------------------------------------------------------- views --
     @property
@@ -203,6 +211,8 @@ class Session(Dialogue):
         if self._let_mode_speak():
             return True
         self._assign_free_chefs(graph)
+        self.ahead.tick("robot" in self.manager.free(),
+                        "robot" in self._assign_for and self.runner.busy("assign"))
         self._show_instruction()
         human_task = self.manager.assigned_to("human")
         planned = self.manager.planned_cost("human")
@@ -238,18 +248,57 @@ class Session(Dialogue):
         return self.conversation_open
 
     def _assign_free_chefs(self, graph: SubtaskGraph) -> None:
-        if not self.manager.free() or self.runner.busy("assign"):
+        """A free robot first takes the answer asked ahead for it, if still takeable; the
+        free chefs left are asked for (the robot not while its next step is being asked
+        ahead); then, if its step ends soon, the robot's next one is asked ahead."""
+        self._take_prefetched(graph)
+        if self.manager.free() and not self.runner.busy("assign"):
+            skip = ("robot",) if self.ahead.in_flight else ()
+            situation = self.manager.prepare(graph, self._situation(), skip=skip)
+            if situation is not None:
+                situation = self._snapshot(situation)  # the loop goes on changing the graph
+                request = self.reasoner.prepare(RequestKind.ASSIGN, situation)
+                self._assign_for = situation.free
+                self.runner.submit("assign", lambda: self.reasoner.run(request),
+                                   lambda result: self._on_assignment(result, situation),
+                                   self.state.timestep, kind=RequestKind.ASSIGN.value)
+        self._ask_ahead(graph)
+
+    def _take_prefetched(self, graph: SubtaskGraph) -> None:
+        """The robot is free and its next assignment was asked ahead: apply the answer if
+        it is still takeable now, else record it discarded (and ask as before)."""
+        if "robot" not in self.manager.free():
             return
-        situation = self.manager.prepare(graph, self._situation())
-        if situation is None:
+        now = replace(self._situation(), free=self.manager.free())
+        outcome = self.ahead.take(now, self.state.timestep)
+        if outcome is None:
             return
-        situation = self._snapshot(situation)  # the loop goes on changing the real graph
-        request = self.reasoner.prepare(RequestKind.ASSIGN, situation)
-        self.runner.submit("assign", lambda: self.reasoner.run(request),
-                           lambda result: self._on_assignment(result, situation),
-                           self.state.timestep, kind=RequestKind.ASSIGN.value)
+        self._note_call(outcome.record)
+        if outcome.answer is not None:
+            assignment = self.manager.apply_assignment(graph, outcome.answer, self.state,
+                                                       self.costs, outcome.record)
+            if assignment is not None:
+                self._note_assignment(assignment)
+
+    def _ask_ahead(self, graph: SubtaskGraph) -> None:
+        """Ask for the robot's next subtask on the situation once its current one is done,
+        when that is within an assign answer's expected lag (`framework.ahead`)."""
+        robot_task = self.manager.assigned_to("robot")
+        now = self._situation()
+        if not self.ahead.due(now, robot_task) or self.runner.busy(AHEAD):
+            return
+        assert robot_task is not None
+        projected = self.ahead.projected(now, self.kitchen, robot_task)
+        if projected is None:
+            return
+        request = self.reasoner.prepare(RequestKind.ASSIGN, projected)
+        self.ahead.asked_for(robot_task, graph, self.state.timestep)
+        self.runner.submit(AHEAD, lambda: labelled(self.reasoner.run(request)),
+                           lambda result: self.ahead.answered(result, self.state.timestep),
+                           self.state.timestep, kind=AHEAD)
 
     def _on_assignment(self, result: CallResult, asked: Situation) -> None:
+        self._assign_for = ()
         graph = self.coordinator.graph
         assert graph is not None
         now = asked if self.reasoner.inline else (
@@ -355,6 +404,7 @@ class Session(Dialogue):
             self.manager.forget_missing(new)
         else:
             self.manager.reset()
+            self.ahead.forget()
             self.suggested = self.instruction = self.shown_instruction = None
         self._log.revisions.append(("next order", None, [f"{len(new)} subtasks"]))
 
@@ -372,7 +422,8 @@ class Session(Dialogue):
         """Stop the call runner and note each call it sent whose answer the trial will
         never apply (``late``: answered or due after the last tick; ``cancelled``: still
         running), so every call sent is recorded and its fallback counted."""
-        for record in self.runner.close(self.state.timestep):
+        for record in [*self.runner.close(self.state.timestep),
+                       *self.ahead.close(self.state.timestep)]:
             self._note_call(record)
         self._calls_closed = True
 
@@ -428,5 +479,6 @@ class Session(Dialogue):
             robot_messages=self.robot_messages, human_messages=self.human_messages,
             fallbacks=self.fallbacks, calls=self.calls,
             wall_seconds=time.perf_counter() - self._started_at, status=status,
-            extra={"mode_ticks": dict(self.mode_ticks), **self.estimates.summary()},
+            extra={"mode_ticks": dict(self.mode_ticks), **self.estimates.summary(),
+                   **self.ahead.stats()},
         )

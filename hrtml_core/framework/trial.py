@@ -28,6 +28,9 @@ class SessionConfig(BaseModel):
     judge: bool = False
     """Also ask the backend to judge subtask status each tick (HRT-ML's way); the events
     decide, and disagreements are logged."""
+    ask_ahead: bool = True
+    """Ask a slow backend for the robot's next subtask while it works on its current one
+    (`framework.ahead`); inline backends (rules) are never asked ahead."""
 
 
 @dataclass
