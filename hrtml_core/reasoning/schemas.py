@@ -22,11 +22,12 @@ import re
 from collections.abc import Callable
 from typing import Any
 
-from hrtml_core.graph.progress import feasible, finishes
+from hrtml_core.graph.progress import finishes
 from hrtml_core.graph.revisions import RemoveSubtask
-from hrtml_core.graph.subtask import OPEN_STATUSES, Status, TaskType
+from hrtml_core.graph.subtask import Status, TaskType
 from hrtml_core.graph.validation import GraphError, allowed_tiles
-from hrtml_core.reasoning.instructions import cost_from
+from hrtml_core.reasoning.checks import takeable
+from hrtml_core.reasoning.ranking import best_first
 from hrtml_core.reasoning.requests import RequestKind, Situation
 
 Schema = dict[str, Any]
@@ -98,17 +99,9 @@ def reaches(s: Situation, who: str, pid: int) -> bool:
     return s.costs.cell_cost(s.state.chefs[s.chef_index(who)].cell, pid) is not None
 
 
-def _doable(s: Situation, who: str, node: Any) -> bool:
-    """A subtask the chef can do now: its hands fit and it can reach a target (or the
-    destination of a move) from where it stands."""
-    chef = s.state.chefs[s.chef_index(who)]
-    return feasible(node, chef.held, s.layout) and cost_from(node, chef.cell, s.costs) \
-        is not None
-
-
 def _both_busy(options: dict[str, list[int]], robot: int | None, human: int | None) -> bool:
     """Whether (robot, human) is a pair in which neither takes the other's subtask and
-    nobody is left idle while something it could do is left over."""
+    nobody is left idle while something it could take is left over."""
     if robot is not None and robot == human:
         return False
     if robot is None and any(r != human for r in options["robot"]):
@@ -116,23 +109,34 @@ def _both_busy(options: dict[str, list[int]], robot: int | None, human: int | No
     return human is not None or not any(h != robot for h in options["human"])
 
 
-def _assign(s: Situation) -> Schema:
-    """Per free chef an open subtask it can do now (hands, reach), never the same to both.
+ASSIGN_CHOICES = 3
+"""Subtasks per free chef the assign schema admits: the best-ranked of those it may take."""
 
-    A chef is left without one (null) only when nothing is left that it could do, so
-    whatever the model picks, nobody waits while there is work it can take.
+
+def _assign(s: Situation) -> Schema:
+    """Per free chef one of the few best-ranked subtasks it may take now, never the same
+    to both.
+
+    What a chef may take is the Manager's rule (`checks.takeable`: ready, its hands fit,
+    it can reach it; for the robot also a step the free human prefers, as the rules
+    weigh it); of those, the `ASSIGN_CHOICES` best by the rules' ranking
+    (`reasoning.ranking`: this soup first, a step that leads on, priority, cost) are
+    admitted, and the model chooses among them. A chef is left without one (null) only
+    when nothing is left that it could take, so nobody waits while there is work.
     """
     graph = s.graph
+    taken = {sid for sid in s.assigned.values() if sid is not None}
     options: dict[str, list[int]] = {}
     for who in ROLES:
         ids: list[int] = []
         if graph is not None and who in s.free:
-            ids = [n.id for n in graph.subtasks if n.status in OPEN_STATUSES
-                   and n.assignee in (None, who) and _doable(s, who, n)]
+            mine = takeable(s, who, taken, preferences=who == "human")
+            ids = [n.id for n in best_first(mine, who, graph)]
         options[who] = ids
     branches = []
-    for robot in [*options["robot"], None]:
-        human = [h for h in [*options["human"], None] if _both_busy(options, robot, h)]
+    for robot in [*options["robot"][:ASSIGN_CHOICES], None]:
+        others = [h for h in options["human"] if h != robot][:ASSIGN_CHOICES]
+        human = [h for h in [*others, None] if _both_busy(options, robot, h)]
         if human:
             branches.append(obj(robot_subtask=const(robot), human_subtask=enum(human),
                                 instruction=text(80)))

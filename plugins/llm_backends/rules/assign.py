@@ -13,29 +13,11 @@ from __future__ import annotations
 from hrtml_plugins.llm_backends.rules.deference import leave_to_human
 
 from hrtml_core.graph.progress import leads_on
-from hrtml_core.graph.subtask import Status, Subtask
+from hrtml_core.graph.subtask import Subtask
 from hrtml_core.reasoning.checks import takeable
 from hrtml_core.reasoning.instructions import instruction
+from hrtml_core.reasoning.ranking import rank
 from hrtml_core.reasoning.requests import AssignmentAnswer, Situation
-
-_FAR = 10_000
-
-
-def _rank(s: Subtask, who: str, cost: int | None, claimed: bool, leads_on: bool) -> tuple:
-    """`claimed`: the other chef's preference still holds for this step (deference.py);
-    `leads_on`: its next step can follow (`graph.progress.leads_on`)."""
-    emergency_for_me = s.status == Status.EMERGENCY and (s.preferred in (None, who)
-                                                         or s.assignee == who)
-    return (
-        not emergency_for_me,
-        s.soup,                           # the soup on the stove before the next one
-        claimed,                          # someone else prefers it: only if nothing else
-        not leads_on,                     # a fetch whose item would wait in the hands
-        s.preferred != who,               # I prefer it (or the human said I should)
-        -s.priority,
-        _FAR if cost is None else cost,
-        s.id,
-    )
 
 
 def pick(situation: Situation, who: str, exclude: set[int]) -> Subtask | None:
@@ -49,7 +31,7 @@ def pick(situation: Situation, who: str, exclude: set[int]) -> Subtask | None:
             if leave_to_human(node, situation, cost):
                 continue  # the human prefers it and is free and near enough to do it
             claimed = False  # free but far: waiting for them would hold the soup up
-        key = _rank(node, who, cost, claimed, leads_on(node, situation.graph))
+        key = rank(node, who, cost, claimed, leads_on(node, situation.graph))
         if best_key is None or key < best_key:
             best, best_key = node, key
     return best
