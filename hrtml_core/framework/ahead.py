@@ -28,12 +28,13 @@ import math
 from collections import deque
 from dataclasses import dataclass, replace
 
+from hrtml_core.framework.calls import CallRunner
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import Status, Subtask, TaskType
 from hrtml_core.kitchen.rules import Kitchen
 from hrtml_core.kitchen.state import Chef, Item, KitchenState, Soup, item_name
-from hrtml_core.reasoning.caller import CallRecord, CallResult
+from hrtml_core.reasoning.caller import CallRecord, CallResult, Reasoner
 from hrtml_core.reasoning.checks import check_answer, takeable
 from hrtml_core.reasoning.instructions import cost_from, nearest_target
 from hrtml_core.reasoning.requests import AssignmentAnswer, RequestKind, Situation
@@ -123,14 +124,26 @@ class AskAhead:
             return None
         return ahead
 
-    def asked_for(self, robot_subtask: int, graph: SubtaskGraph, tick: int) -> None:
-        self.prefetch = Prefetch(robot_subtask, graph, tick)
+    def ask(self, now: Situation, robot_subtask: int | None, kitchen: Kitchen,
+            reasoner: Reasoner, runner: CallRunner, tick: int) -> None:
+        """Ask for the robot's next subtask beside the loop, if it is `due`; the answer
+        waits in `prefetch` for `take`."""
+        if not self.due(now, robot_subtask) or runner.busy(LABEL):
+            return
+        assert robot_subtask is not None and now.graph is not None
+        projected = self.projected(now, kitchen, robot_subtask)
+        if projected is None:
+            return
+        request = reasoner.prepare(RequestKind.ASSIGN, projected)
+        prefetch = self.prefetch = Prefetch(robot_subtask, now.graph, tick)
         self.asked += 1
 
-    def answered(self, result: CallResult, tick: int) -> None:
-        if self.prefetch is not None and self.prefetch.result is None:
-            self.prefetch.result = result
-            self.prefetch.answered_tick = tick
+        def answered(result: CallResult) -> None:
+            prefetch.result = result
+            prefetch.answered_tick = runner.tick
+
+        runner.submit(LABEL, lambda: labelled(reasoner.run(request)), answered, tick,
+                      kind=LABEL)
 
     # ------------------------------------------------------------- taking --
     def take(self, now: Situation, tick: int) -> Outcome | None:

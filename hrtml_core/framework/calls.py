@@ -67,6 +67,8 @@ class CallRunner:
         self._queue: list[_Pending] = []
         self._lock = threading.Lock()
         self._running = False
+        self.tick = 0
+        """The loop's tick as last seen (`submit`, `poll`): when a `done` runs."""
 
     def busy(self, label: str) -> bool:
         return any(p.label == label for p in self._pending)
@@ -77,6 +79,7 @@ class CallRunner:
 
         `kind` names the request (default: the label) in the record of a call the
         trial's end cancels."""
+        self.tick = tick
         if self.inline:
             done(work())
             return
@@ -117,6 +120,7 @@ class CallRunner:
 
     def poll(self, tick: int) -> None:
         """Apply every answer that has arrived (wall clock) or fallen due (virtual clock)."""
+        self.tick = tick
         ready, waiting = [], []
         for p in self._pending:
             if p.work is not None:

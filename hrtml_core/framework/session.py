@@ -29,8 +29,7 @@ from typing import Any
 
 from hrtml_core.errors import HrtmlError
 from hrtml_core.framework.agent import RobotAgent
-from hrtml_core.framework.ahead import LABEL as AHEAD
-from hrtml_core.framework.ahead import AskAhead, labelled
+from hrtml_core.framework.ahead import AskAhead
 from hrtml_core.framework.calls import CallRunner
 from hrtml_core.framework.capability import Estimates
 from hrtml_core.framework.coordinator import Coordinator
@@ -262,7 +261,9 @@ class Session(Dialogue):
                 self.runner.submit("assign", lambda: self.reasoner.run(request),
                                    lambda result: self._on_assignment(result, situation),
                                    self.state.timestep, kind=RequestKind.ASSIGN.value)
-        self._ask_ahead(graph)
+        if self.ahead.enabled:
+            self.ahead.ask(self._situation(), self.manager.assigned_to("robot"),
+                           self.kitchen, self.reasoner, self.runner, self.state.timestep)
 
     def _take_prefetched(self, graph: SubtaskGraph) -> None:
         """The robot is free and its next assignment was asked ahead: apply the answer if
@@ -274,28 +275,9 @@ class Session(Dialogue):
         if outcome is None:
             return
         self._note_call(outcome.record)
-        if outcome.answer is not None:
-            assignment = self.manager.apply_assignment(graph, outcome.answer, self.state,
-                                                       self.costs, outcome.record)
-            if assignment is not None:
-                self._note_assignment(assignment)
-
-    def _ask_ahead(self, graph: SubtaskGraph) -> None:
-        """Ask for the robot's next subtask on the situation once its current one is done,
-        when that is within an assign answer's expected lag (`framework.ahead`)."""
-        robot_task = self.manager.assigned_to("robot")
-        now = self._situation()
-        if not self.ahead.due(now, robot_task) or self.runner.busy(AHEAD):
-            return
-        assert robot_task is not None
-        projected = self.ahead.projected(now, self.kitchen, robot_task)
-        if projected is None:
-            return
-        request = self.reasoner.prepare(RequestKind.ASSIGN, projected)
-        self.ahead.asked_for(robot_task, graph, self.state.timestep)
-        self.runner.submit(AHEAD, lambda: labelled(self.reasoner.run(request)),
-                           lambda result: self.ahead.answered(result, self.state.timestep),
-                           self.state.timestep, kind=AHEAD)
+        if outcome.answer is not None and (assignment := self.manager.apply_assignment(
+                graph, outcome.answer, self.state, self.costs, outcome.record)):
+            self._note_assignment(assignment)
 
     def _on_assignment(self, result: CallResult, asked: Situation) -> None:
         self._assign_for = ()
