@@ -148,3 +148,30 @@ def test_the_projection_is_the_situation_once_the_robot_s_step_is_done():
     assert ahead.state.chefs[s.human] == s.state.chefs[s.human]
     assert ahead.state.timestep == s.state.timestep + ticks_left(get, s)
     assert ahead.free == ("robot",) and ahead.assigned["robot"] is None
+
+
+def test_an_idle_robot_waiting_on_the_human_s_step_gets_its_next_one_when_that_is_done():
+    """With nothing to take until the human's step is done, the robot's next subtask is
+    asked on the situation after that step, and applied once it is done."""
+    session = Session(SessionConfig(layout="easy", mode="passive", seconds=60),
+                      Follower("easy"), pm=built_in_pm(), backend=Slow(0.5))
+    taken = []
+    take = session.ahead.take
+
+    def watch(now, tick):
+        p = session.ahead.prefetch
+        outcome = take(now, tick)
+        if outcome is not None and p.who == "human":
+            done = now.graph.get(p.after).status if p.after in now.graph else None
+            taken.append((p, outcome, now.assigned["human"], done))
+        elif p is not None and p.who == "human" and p.result is not None:
+            assert now.assigned["human"] == p.after  # kept while the human is on it
+        return outcome
+
+    session.ahead.take = watch
+    session.run()
+    applied = [(p, human, done) for p, outcome, human, done in taken
+               if outcome.answer is not None]
+    assert applied, "no answer asked ahead of the human's step was applied"
+    for p, human, done in applied:
+        assert human != p.after and done == Status.SUCCESS  # done when it was applied

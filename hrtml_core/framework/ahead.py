@@ -53,7 +53,9 @@ class Prefetch:
     """One ASSIGN call asked ahead for the robot."""
 
     after: int
-    """The robot's subtask the projection took as done."""
+    """The subtask the projection took as done: the robot's, or the human's while the
+    robot has nothing to take until it is done."""
+    who: str
     graph: SubtaskGraph
     """The live graph it was asked about (a new order's graph makes it meaningless)."""
     asked_tick: int
@@ -78,8 +80,8 @@ class AskAhead:
         self.tick_seconds = tick_seconds
         self._latencies: deque[float] = deque(maxlen=WINDOW)
         self.prefetch: Prefetch | None = None
-        self._tried: tuple[int, int] | None = None
-        """(subtask, id of graph) last found to offer the robot nothing next."""
+        self._tried: tuple[str, int, int] | None = None
+        """(whose, subtask, id of graph) last found to offer the robot nothing next."""
         self.asked = self.used = self.discarded = 0
         self.waiting_ticks = 0
         """Ticks the robot stood without a subtask while an assignment for it was asked."""
@@ -97,45 +99,74 @@ class AskAhead:
         return math.floor(max(self._latencies) / self.tick_seconds)
 
     # -------------------------------------------------------------- asking --
-    @property
-    def in_flight(self) -> bool:
-        return self.prefetch is not None and self.prefetch.result is None
+    def covers_robot(self, human_task: int | None) -> bool:
+        """An answer asked ahead is what a free robot gets next: one for the robot's own
+        step, or for the human's once that is done. Meanwhile the robot is not asked
+        for (while the human still works, it is, as before: the human may be stuck)."""
+        p = self.prefetch
+        return p is not None and not (p.who == "human" and human_task == p.after)
 
-    def due(self, situation: Situation, robot_subtask: int | None) -> bool:
-        """Whether to ask ahead now: the robot's step ends within an answer's lag."""
-        graph = situation.graph
-        if not self.enabled or self.prefetch is not None or robot_subtask is None \
-                or graph is None or robot_subtask not in graph:
-            return False
-        if self._tried == (robot_subtask, id(graph)):
-            return False
+    def step_to_wait_for(self, now: Situation, asking_robot: bool) -> tuple[str, int] | None:
+        """(who, subtask) whose end to ask ahead of now, or None: the robot's step when it
+        ends within an answer's lag; or, while the robot is free with nothing it could
+        take and not being asked for, the human's step when that ends within the lag
+        (what the robot does next waits on it)."""
+        graph = now.graph
+        if not self.enabled or self.prefetch is not None or graph is None:
+            return None
         lag = self.expected_ticks()
-        left = ticks_left(graph.get(robot_subtask), situation)
-        return lag > 0 and left is not None and left <= lag
+        if lag <= 0:
+            return None
+        robot, human = now.assigned.get("robot"), now.assigned.get("human")
+        if robot is not None:
+            who, sid = "robot", robot
+        elif human is not None and not asking_robot and not takeable(
+                now, "robot", {human}, preferences=False):
+            who, sid = "human", human
+        else:
+            return None
+        if sid not in graph or self._tried == (who, sid, id(graph)):
+            return None
+        left = ticks_left(graph.get(sid), now, who)
+        return (who, sid) if left is not None and left <= lag else None
 
-    def projected(self, situation: Situation, kitchen: Kitchen, robot_subtask: int
+    def projected(self, situation: Situation, kitchen: Kitchen, who: str, sid: int
                   ) -> Situation | None:
         """The situation to ask about, or None when it offers the robot nothing to take
         (not asked again for this subtask)."""
-        ahead = project(situation, kitchen, robot_subtask)
-        taken = {sid for sid in ahead.assigned.values() if sid is not None}
+        ahead = project(situation, kitchen, sid, who)
+        taken = {s for s in ahead.assigned.values() if s is not None}
         if not takeable(ahead, "robot", taken, preferences=False):
-            self._tried = (robot_subtask, id(situation.graph))
+            self._tried = (who, sid, id(situation.graph))
             return None
         return ahead
 
-    def ask(self, now: Situation, robot_subtask: int | None, kitchen: Kitchen,
-            reasoner: Reasoner, runner: CallRunner, tick: int) -> None:
-        """Ask for the robot's next subtask beside the loop, if it is `due`; the answer
-        waits in `prefetch` for `take`."""
-        if not self.due(now, robot_subtask) or runner.busy(LABEL):
-            return
-        assert robot_subtask is not None and now.graph is not None
-        projected = self.projected(now, kitchen, robot_subtask)
+    def ask(self, now: Situation, asking_robot: bool, kitchen: Kitchen, reasoner: Reasoner,
+            runner: CallRunner, tick: int) -> list[CallRecord]:
+        """Ask for the robot's next subtask beside the loop when one is due
+        (`step_to_wait_for`); the answer waits in `prefetch` for `take`. `asking_robot`:
+        an ASSIGN for the robot is on its way already. Returns the record of an answer
+        that waited for the human's step and is void now that the robot got another."""
+        p = self.prefetch
+        if p is not None and p.who == "human" and now.assigned.get("robot") is not None:
+            if p.result is None:
+                return []  # void, but still on its way: dropped once it has come
+            self.prefetch = None
+            self.discarded += 1
+            return [_discarded(p.result.record, f"asked at tick {p.asked_tick}, answered at "
+                                                f"{p.answered_tick}, dropped at {tick}: the "
+                                                "robot was given a step before the "
+                                                "human's was done")]
+        step = self.step_to_wait_for(now, asking_robot)
+        if step is None or runner.busy(LABEL):
+            return []
+        who, sid = step
+        assert now.graph is not None
+        projected = self.projected(now, kitchen, who, sid)
         if projected is None:
-            return
+            return []
         request = reasoner.prepare(RequestKind.ASSIGN, projected)
-        prefetch = self.prefetch = Prefetch(robot_subtask, now.graph, tick)
+        prefetch = self.prefetch = Prefetch(sid, who, now.graph, tick)
         self.asked += 1
 
         def answered(result: CallResult) -> None:
@@ -144,6 +175,7 @@ class AskAhead:
 
         runner.submit(LABEL, lambda: labelled(reasoner.run(request)), answered, tick,
                       kind=LABEL)
+        return []
 
     # ------------------------------------------------------------- taking --
     def take(self, now: Situation, tick: int) -> Outcome | None:
@@ -155,11 +187,18 @@ class AskAhead:
         p = self.prefetch
         if p is None or p.result is None:
             return None
+        taken = {s for s in now.assigned.values() if s is not None}
+        waiting = p.who == "human" and now.graph is p.graph and \
+            now.assigned.get("human") == p.after
+        robot_has_work = waiting and takeable(now, "robot", taken, preferences=False)
+        if waiting and not robot_has_work:
+            return None  # the human's step the answer follows is not done yet
         self.prefetch = None
         record = p.result.record
         answer = p.result.answer
         assert isinstance(answer, AssignmentAnswer)
-        problem = self._problem(p, answer, now)
+        problem = "the robot can take work before the human's step is done" \
+            if robot_has_work else self._problem(p, answer, now)
         if problem is None:
             self.used += 1
             return Outcome(answer.model_copy(update={"human_subtask": None,
@@ -201,9 +240,12 @@ class AskAhead:
                                             f"{p.answered_tick}; the robot was still on "
                                             f"its step when the trial ended at tick {tick}")]
 
-    def tick(self, robot_free: bool, asked_for_robot: bool) -> None:
-        """Count a tick the robot waited for an assignment (after the assign phase)."""
-        if robot_free and (asked_for_robot or self.in_flight):
+    def tick(self, robot_free: bool, asked_for_robot: bool, human_task: int | None) -> None:
+        """Count a tick the robot waited for an assignment (after the assign phase): one
+        asked for it is on its way (not: an answer that waits for the human's step)."""
+        coming = self.covers_robot(human_task) and self.prefetch is not None and \
+            self.prefetch.result is None
+        if robot_free and (asked_for_robot or coming):
             self.waiting_ticks += 1
 
     def stats(self) -> dict[str, int]:
@@ -223,19 +265,20 @@ def _discarded(record: CallRecord, why: str) -> CallRecord:
 
 # ----------------------------------------------------------------- projection --
 
-def ticks_left(node: Subtask, situation: Situation) -> int | None:
-    """Ticks until the robot is free of `node`: the actions to reach it, plus the interact
-    (a move ends on arrival). None when it cannot get there."""
-    robot = situation.state.chefs[situation.robot]
-    cost = cost_from(node, robot.cell, situation.costs)
+def ticks_left(node: Subtask, situation: Situation, who: str = "robot") -> int | None:
+    """Ticks until chef `who` is free of `node`: the actions to reach it, plus the
+    interact (a move ends on arrival). None when it cannot get there."""
+    chef = situation.state.chefs[situation.chef_index(who)]
+    cost = cost_from(node, chef.cell, situation.costs)
     if cost is None:
         return None
     return cost + (0 if node.task_type == TaskType.MOVING else 1)
 
 
-def project(situation: Situation, kitchen: Kitchen, sid: int) -> Situation:
-    """The situation once the robot has done subtask `sid`: the graph with it done (and,
-    as the Manager does, unfinished parents of the same item), the robot where it ends,
+def project(situation: Situation, kitchen: Kitchen, sid: int, who: str = "robot"
+            ) -> Situation:
+    """The situation once chef `who` has done subtask `sid`: the graph with it done (and,
+    as the Manager does, unfinished parents of the same item), the chef where it ends,
     holding what it will hold; nothing else moves. Only the robot is free in it."""
     assert situation.graph is not None
     graph = situation.graph.copy()
@@ -245,42 +288,42 @@ def project(situation: Situation, kitchen: Kitchen, sid: int) -> Situation:
         if parent.status != Status.SUCCESS and node.item and parent.item == node.item:
             graph.mark(pid, Status.SUCCESS)
     graph.mark(sid, Status.SUCCESS)
-    left = ticks_left(node, situation) or 0
-    state = _robot_after(situation, kitchen, node)
+    left = ticks_left(node, situation, who) or 0
+    state = _chef_after(situation, kitchen, node, who)
     state = state._replace(timestep=situation.state.timestep + left)
-    assigned = {**situation.assigned, "robot": None}
+    assigned = {**situation.assigned, who: None}
     return replace(situation, graph=graph, state=state, free=("robot",), assigned=assigned,
                    events=[], previous=None)
 
 
-def _robot_after(s: Situation, kitchen: Kitchen, node: Subtask) -> KitchenState:
-    """The kitchen with the robot where `node` ends and holding what it leaves it with:
+def _chef_after(s: Situation, kitchen: Kitchen, node: Subtask, who: str) -> KitchenState:
+    """The kitchen with chef `who` where `node` ends and holding what it leaves it with:
     the kitchen's own interact from there when that gives the hands the subtask means
-    (a soup not yet cooked does not: then only the robot is moved)."""
+    (a soup not yet cooked does not: then only the chef is moved)."""
     state = s.state
-    robot = state.chefs[s.robot]
-    human_cell = state.chefs[s.human].cell
+    me = s.chef_index(who)
+    chef = state.chefs[me]
+    other_cell = state.chefs[1 - me].cell
     if node.task_type == TaskType.MOVING:
-        cell = tuple(node.destination) if node.destination else robot.cell
-        return _with_robot(state, s.robot, Chef(cell, robot.facing, robot.held))
-    expected = _held_after(node, robot.held, state, s)
-    target = nearest_target(node, robot.cell, s.costs)
-    goals = [g for g in s.costs.goal_states(target) if g[0] != human_cell] \
+        cell = tuple(node.destination) if node.destination else chef.cell
+        return _with_chef(state, me, Chef(cell, chef.facing, chef.held))
+    expected = _held_after(node, state, s)
+    target = nearest_target(node, chef.cell, s.costs)
+    goals = [g for g in s.costs.goal_states(target) if g[0] != other_cell] \
         if target is not None else []
     if not goals:
-        return _with_robot(state, s.robot, Chef(robot.cell, robot.facing, expected))
-    cell, facing = min(goals, key=lambda g: (s.costs.distance(robot.cell, g[0]) or 0, g))
-    there = _with_robot(state, s.robot, Chef(cell, facing, robot.held))
-    if feasible(node, robot.held, s.layout):
-        stepped = kitchen.step(there, s.seats.joint({"robot": "interact", "human": "stay"}))
-        done = stepped.state.chefs[s.robot]
-        if item_name(done.held) == item_name(expected):
-            return stepped.state  # the human stayed: only the robot and what it used moved
-    return _with_robot(there, s.robot, Chef(cell, facing, expected))
+        return _with_chef(state, me, Chef(chef.cell, chef.facing, expected))
+    cell, facing = min(goals, key=lambda g: (s.costs.distance(chef.cell, g[0]) or 0, g))
+    there = _with_chef(state, me, Chef(cell, facing, chef.held))
+    if feasible(node, chef.held, s.layout):
+        other = "human" if who == "robot" else "robot"
+        stepped = kitchen.step(there, s.seats.joint({who: "interact", other: "stay"}))
+        if item_name(stepped.state.chefs[me].held) == item_name(expected):
+            return stepped.state  # the other stayed: only this chef and what it used moved
+    return _with_chef(there, me, Chef(cell, facing, expected))
 
 
-def _held_after(node: Subtask, held: Item | None, state: KitchenState, s: Situation
-                ) -> Item | None:
+def _held_after(node: Subtask, state: KitchenState, s: Situation) -> Item | None:
     """What the robot holds once `node` is done (HRT-ML's type constraints)."""
     if node.task_type != TaskType.GETTING:
         return None  # a put leaves the hands empty, and cooking needs them empty
@@ -293,14 +336,10 @@ def _held_after(node: Subtask, held: Item | None, state: KitchenState, s: Situat
     return Soup(tuple(s.order.ingredients) if s.order else ())
 
 
-def _with_robot(state: KitchenState, robot: int, chef: Chef) -> KitchenState:
-    return state._replace(chefs=_chefs(state, robot, chef))
-
-
-def _chefs(state: KitchenState, index: int, chef: Chef) -> tuple[Chef, Chef]:
+def _with_chef(state: KitchenState, index: int, chef: Chef) -> KitchenState:
     chefs = list(state.chefs)
     chefs[index] = chef
-    return (chefs[0], chefs[1])
+    return state._replace(chefs=(chefs[0], chefs[1]))
 
 
 __all__ = ["DISCARDED", "LABEL", "AskAhead", "Outcome", "Prefetch", "labelled", "project",

@@ -210,8 +210,8 @@ class Session(Dialogue):
         if self._let_mode_speak():
             return True
         self._assign_free_chefs(graph)
-        self.ahead.tick("robot" in self.manager.free(),
-                        "robot" in self._assign_for and self.runner.busy("assign"))
+        self.ahead.tick("robot" in self.manager.free(), self._asking_for_robot(),
+                        self.manager.assigned_to("human"))
         self._show_instruction()
         human_task = self.manager.assigned_to("human")
         planned = self.manager.planned_cost("human")
@@ -252,7 +252,8 @@ class Session(Dialogue):
         ahead); then, if its step ends soon, the robot's next one is asked ahead."""
         self._take_prefetched(graph)
         if self.manager.free() and not self.runner.busy("assign"):
-            skip = ("robot",) if self.ahead.in_flight else ()
+            skip = ("robot",) if self.ahead.covers_robot(self.manager.assigned_to("human")) \
+                else ()
             situation = self.manager.prepare(graph, self._situation(), skip=skip)
             if situation is not None:
                 situation = self._snapshot(situation)  # the loop goes on changing the graph
@@ -262,8 +263,13 @@ class Session(Dialogue):
                                    lambda result: self._on_assignment(result, situation),
                                    self.state.timestep, kind=RequestKind.ASSIGN.value)
         if self.ahead.enabled:
-            self.ahead.ask(self._situation(), self.manager.assigned_to("robot"),
-                           self.kitchen, self.reasoner, self.runner, self.state.timestep)
+            for record in self.ahead.ask(self._situation(), self._asking_for_robot(),
+                                         self.kitchen, self.reasoner, self.runner,
+                                         self.state.timestep):
+                self._note_call(record)
+
+    def _asking_for_robot(self) -> bool:
+        return "robot" in self._assign_for and self.runner.busy("assign")
 
     def _take_prefetched(self, graph: SubtaskGraph) -> None:
         """The robot is free and its next assignment was asked ahead: apply the answer if
