@@ -10,6 +10,11 @@ where that subtask ends, holding what it will hold. When the robot becomes free,
 answer is applied at once if it is still takeable then (re-checked against the state
 as it is, by `reasoning.checks`), else dropped and ASSIGN asked as before.
 
+Likewise while the robot is free with nothing it could take until the human's step is
+done: the robot's next subtask is asked on the situation after the human's step
+(projected the same way), kept until that step is done, then applied as above. A free
+robot is still asked for meanwhile, as before (the human may be stuck on it).
+
 Expected latency: the longest of the session's last `WINDOW` assign calls (their charged
 latency, `CallRecord.latency_ms`), in whole ticks as `CallRunner` charges them. Asking
 a little early only risks an answer gone stale (it is then discarded); asking late
