@@ -22,17 +22,14 @@ import json
 import os
 import re
 import statistics
-import sys
 import time
 from collections import Counter, defaultdict
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from hrtml_core.evaluation.plan import participants, plan_trials  # noqa: E402
-from hrtml_core.evaluation.run import open_session  # noqa: E402
-from hrtml_core.framework.ahead import DISCARDED, LABEL  # noqa: E402
-from hrtml_core.plugins import get_plugin_manager  # noqa: E402
+from hrtml_core.evaluation.plan import participants, plan_trials
+from hrtml_core.evaluation.run import open_session
+from hrtml_core.framework.ahead import DISCARDED, LABEL
+from hrtml_core.plugins import get_plugin_manager
 
 
 def play(spec, pm, ask_ahead: bool) -> dict:
