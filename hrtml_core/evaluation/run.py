@@ -88,6 +88,7 @@ class EvalSink:
                      ) -> None:
         self.flush()
         self.metrics[READING_TICKS] = reading_ticks_of(self.human)
+        self.metrics.update(time_use_of(self.human))
         self.store.record_metrics(trial_id, self.metrics)
         self.store.finish_trial(trial_id, score, soups, status=status)  # type: ignore[arg-type]
 
@@ -114,6 +115,19 @@ def reading_ticks_of(human: Any) -> int:
     """Ticks the human lost reading the robot's messages: only the human model knows
     (`ReadingHuman`), else 0."""
     return int(human.lost_ticks) if isinstance(human, ReadingHuman) else 0
+
+
+HUMAN_METRIC = "human:"
+"""Prefix of the `trial_metrics` a human model reports about itself (`time_use_of`)."""
+
+
+def time_use_of(human: Any) -> dict[str, int]:
+    """A model's own counts of where its ticks went (the `sim`'s `time_use()`), as
+    `human:KEY` metrics; models without them report none. Read by bench/mode_effects.py."""
+    report = getattr(human, "time_use", None)
+    if not callable(report):
+        return {}
+    return {f"{HUMAN_METRIC}{k}": int(v) for k, v in report().items()}
 
 
 @dataclass

@@ -53,6 +53,7 @@ from hrtml_plugins.humans.phrasings import (
 )
 from hrtml_plugins.humans.population import POPULATION_FILE, sample_population
 from hrtml_plugins.humans.reading import find_step, read_instruction, words
+from hrtml_plugins.humans.time_use import TimeUse
 from pydantic import BaseModel, ConfigDict, Field
 
 from hrtml_core.framework.capability import task_complexity
@@ -79,6 +80,15 @@ ADVICE_PATIENCE_SECONDS = 15.0
 """Advice not carried out within this long is judged useless."""
 BLOCKED_TALK = 10.0
 """Being blocked by the robot makes speaking up this many times as likely."""
+REPLAN_SECONDS = 1.5
+"""Default `replan`: dropping a plan of one's own for an instruction that names another step."""
+OVERLOAD = 0.5
+"""Default `overload`: chance scale of losing track when a message comes while overloaded."""
+CHECKING = 1.0
+"""Default `checking`: the share of a decision's time a capable person spends weighing an
+instruction before following it."""
+HABIT = 0.2
+"""Default `habit`: the share of a decision's time the next step of one's role takes."""
 ASKING = 4.0
 """Default requests for help per lost minute: an assumption (docs/humans.md), not fitted."""
 PACE_SPREAD = 0.35
@@ -101,6 +111,18 @@ class SimParams(BaseModel):
     """Unprompted messages per minute (when the chat is open)."""
     asking: float = Field(default=ASKING, ge=0, le=60)
     """Requests for help per minute while lost (nothing they know to do), chat open."""
+    replan: float = Field(default=REPLAN_SECONDS, ge=0, le=30)
+    """Seconds to drop one's own next step for an instruction naming another, times
+    `1 - gap` (a person out of their depth has little plan of their own to drop)."""
+    overload: float = Field(default=OVERLOAD, ge=0, le=1)
+    """A message read mid-step loses their step (and any instruction in it) with chance
+    `overload * gap`: attention gives way only where the kitchen is over their head."""
+    checking: float = Field(default=CHECKING, ge=0, le=1)
+    """A followed instruction costs `checking * DECIDE_SECONDS * (1 - gap)`: the capable
+    weigh it against their own view (it saves them no thinking); the lost take it as it is."""
+    habit: float = Field(default=HABIT, ge=0, le=1)
+    """The next step of a role they took on (said, or agreed to) takes `habit` of a
+    decision's time: a division of labour spares deliberation."""
     prior_trials: int = Field(default=0, ge=0, le=1000)
 
 
@@ -125,6 +147,8 @@ class SimHuman(SimulatedHuman):
             random.Random(root.getrandbits(64)) for _ in range(5))
         self._help_rng = random.Random(root.getrandbits(64))
         """Which words a request for help takes: asking does not shift what else they say."""
+        self._attention_rng = random.Random(root.getrandbits(64))
+        """Whether a message read mid-step loses their place (`overload`): one draw a message."""
         self.tick_s = layout.trial.tick_seconds
         self.demand = task_complexity(layout)
         self.gap = max(0.0, 1 - p.skill / self.demand) if self.demand > 0 else 0.0
@@ -164,6 +188,13 @@ class SimHuman(SimulatedHuman):
         self.ticks = 0
         self.behaviour = Behaviour()
         """How they moved, as the authors' game logs count it (`behaviour.py`)."""
+        self.use = TimeUse()
+        """Where their ticks went and what advice came to (`time_use.py`)."""
+        self._reading_left = 0
+        """Of `busy`, the ticks still to read or type (the rest is thinking or re-planning)."""
+        self._replan_left = 0
+        self._hands_full = False
+        self._tick_kind = "pace"
 
     # ---------------------------------------------------------------- cost --
     def load(self, view: HumanView | None = None) -> float:
@@ -186,6 +217,21 @@ class SimHuman(SimulatedHuman):
     def _spend(self, ticks: int) -> None:
         self.busy += ticks
         self.lost_ticks += ticks
+        self._reading_left += ticks
+
+    def _busy_kind(self) -> str:
+        """What a still tick of `busy` is: reading first, then re-planning, else thinking."""
+        if self._reading_left > 0:
+            self._reading_left -= 1
+            return "reading"
+        if self._replan_left > 0:
+            self._replan_left -= 1
+            return "replanning"
+        return "thinking"
+
+    def time_use(self) -> dict[str, int]:
+        """The trial's tick and advice counts (`time_use.py`), stored by `hrtml eval`."""
+        return self.use.figures()
 
     # ------------------------------------------------------------ advice ---
     def _take_in_instruction(self, view: HumanView) -> None:
@@ -195,15 +241,35 @@ class SimHuman(SimulatedHuman):
             return
         step = find_step(intent, view.graph, view.layout)
         if step is None:  # nothing on the plan is what it says: misleading
+            self.use.count("misleading")
             self.trust.proved_wrong()
             return
+        own = self._own_next(view)
+        contradicts = own is not None and own != step.id
+        if contradicts:
+            self.use.count("contradicted")
         if not self.trust.follows(self._advice_rng):
             self.ignored += 1
+            self.use.count("ignored")
             return
         self.followed += 1
+        self.use.count("followed")
+        # Weighing it (the capable), and dropping the step they had in mind (re-planning).
+        self.busy += self._ticks(self.params.checking * DECIDE_SECONDS * (1 - self.gap))
+        if contradicts:
+            ticks = self._ticks(self.params.replan * (1 - self.gap))
+            self.busy += ticks
+            self._replan_left += ticks
         self.commit(view, step.id)
         self._advice = (step.id, view.tick)
         self._errand = None
+
+    def _own_next(self, view: HumanView) -> int | None:
+        """The step they are on or would take by themselves now (None: none in mind)."""
+        if self.still_good(view, self.current):
+            return self.current
+        options = self.options(view)
+        return min(options, key=lambda s: self._rank(view, s)).id if options else None
 
     def _judge_advice(self, view: HumanView) -> None:
         """Advice carried out proved right; advice that came to nothing, wrong."""
@@ -214,9 +280,11 @@ class SimHuman(SimulatedHuman):
         if node is None or node.status == Status.SUCCESS:  # done (a new order: done too)
             self.knowledge.learn(facts_of(node, view.layout) if node else frozenset())
             self.trust.proved_right()
+            self.use.count("right")
             self._advice = None
         elif self.current != sid or (view.tick - since) * self.tick_s > ADVICE_PATIENCE_SECONDS:
             self.trust.proved_wrong()  # it came to nothing: taken, impossible, or endless
+            self.use.count("came_to_nothing")
             self._advice = None
 
     def _told(self) -> int | None:
@@ -230,6 +298,7 @@ class SimHuman(SimulatedHuman):
         new = mine - self._agreed
         self._agreed = None
         if not new:
+            self.use.count("useless")
             self.trust.proved_wrong()
             return
         for s in view.graph.subtasks:
@@ -287,23 +356,30 @@ class SimHuman(SimulatedHuman):
             if self._pick_rng.random() < self.gap:
                 start_wander(self, view)
             return None
-        me = view.state.chefs[view.chef].cell
-        pick = min(options, key=lambda s: (s.status != Status.EMERGENCY,
-                                           s.preferred != "human",
-                                           cost_from(s, me, view.costs) or 0, s.id))
+        pick = min(options, key=lambda s: self._rank(view, s))
         # A step of the role they took on (said, or agreed to) is routine: no weighing up.
         routine = pick.preferred == "human"
+        self.use.count("decisions")
+        if routine:
+            self.use.count("routine")
         if self._pick_rng.random() < (SLIP if routine else self.p_mistake):
             self.commit(view, None)
             self._start_mistake(view)
             return None
         self.commit(view, pick.id)
-        self.busy += self._ticks(DECIDE_SECONDS * (1 if routine else 1 + DECIDE_GAP * self.gap))
+        self.busy += self._ticks(DECIDE_SECONDS * (
+            self.params.habit if routine else 1 + DECIDE_GAP * self.gap))
         unknown = frozenset(f for f in facts_of(pick, view.layout) if f.startswith("place:"))
         if not self.knowledge.knows(unknown):
             self.knowledge.learn(unknown)
             self.busy += self._ticks(SEARCH_SECONDS)
         return pick.id
+
+    def _rank(self, view: HumanView, s: Subtask) -> tuple:
+        """Their own order: emergencies, their role, then the nearest."""
+        me = view.state.chefs[view.chef].cell
+        return (s.status != Status.EMERGENCY, s.preferred != "human",
+                cost_from(s, me, view.costs) or 0, s.id)
 
     def _start_mistake(self, view: HumanView) -> None:
         start_mistake(self, view)
@@ -312,15 +388,33 @@ class SimHuman(SimulatedHuman):
         cell = view.state.chefs[view.layout.seats.other(view.chef)].cell
         self.robot_still_ticks = self.robot_still_ticks + 1 if cell == self._robot_cell else 0
         self._robot_cell = cell
+        me = view.state.chefs[view.chef].cell
+        if self.robot_still_ticks and abs(me[0] - cell[0]) + abs(me[1] - cell[1]) == 1:
+            self.use.blocking_robot += 1
+        if self.agent.executor.status in ("blocked", "yielding"):
+            self.use.blocked_by_robot += 1
 
     # --------------------------------------------------------------- act ---
     def act(self, view: HumanView) -> str:
         action = self._act(view)
         self.behaviour.note(action, view.tick, self.tick_s)
+        self.use.tick(self._tick_kind)
         return action
+
+    def _working_kind(self, view: HumanView, subtask: int | None) -> str:
+        """A tick after a key press: a mistake, lost, or work (their own, or the robot's too)."""
+        if self._errand is not None:
+            return self._errand[0]
+        if subtask is None:
+            cooking = any(getattr(o, "is_cooking", False) for o in view.state.objects.values())
+            return "idle_pot" if cooking else "idle"
+        graph = view.graph
+        node = graph.get(subtask) if graph is not None and subtask in graph else None
+        return "duplicate" if node is not None and node.assignee == "robot" else "working"
 
     def _act(self, view: HumanView) -> str:
         self.ticks += 1
+        self._hands_full = view.state.chefs[view.chef].held is not None
         self._watch_robot(view)
         if self._instruction is not None:
             self._take_in_instruction(view)
@@ -328,21 +422,26 @@ class SimHuman(SimulatedHuman):
         self._judge_advice(view)
         if self.busy > 0:
             self.busy -= 1
+            self._tick_kind = self._busy_kind()
             return "stay"
         if view.tick < self._next_press:
+            self._tick_kind = "pace"
             return "stay"
         gap = self.params.pace * math.exp(self._pace_rng.gauss(0, PACE_SPREAD))
         self._next_press = view.tick + max(1.0, gap / self.tick_s)
         if self._errand is not None:
+            self._tick_kind = self._errand[0]
             action = errand_action(self, view)
             if action is not None:
                 return action
         before = self.current
         subtask = self.choose(view)
-        if self.busy > 0:  # a mistake or a search just started
+        if self.busy > 0:  # a decision or a search just started (it ends on later ticks)
+            self._tick_kind = "thinking"
             return "stay"
         if before is not None and before != subtask:
             self._learn_done(view, before)
+        self._tick_kind = self._working_kind(view, subtask)
         return self.walk(view, subtask)
 
     def _learn_done(self, view: HumanView, sid: int) -> None:
@@ -355,11 +454,29 @@ class SimHuman(SimulatedHuman):
         super().hear(message)
         self._spend(self.reading_ticks(message.text))
         if message.kind == "instruction":
+            self.use.count("instructions")
+        lost = self._loses_track()
+        if message.kind in ("instruction", "answer") and lost:
+            self.use.count("missed")  # overloaded: the words did not register
+        elif message.kind == "instruction":
             self._instruction = message.text
         elif message.kind == "answer" and self._awaiting_help:
             self._instruction = message.text  # the next step asked for: read as advice
         if message.kind in ("answer", "reply"):
             self._awaiting_help = False  # answered (a question back keeps them waiting)
+
+    def _loses_track(self) -> bool:
+        """Overload: a message read mid-step, in a kitchen over their head, may make them
+        lose their step (they decide again, with its time and mistake chance) and miss
+        what the message asked. Chance `overload * gap`; one draw per message."""
+        draw = self._attention_rng.random()
+        mid_step = self.current is not None or self._hands_full
+        if not mid_step or draw >= self.params.overload * self.gap:
+            return False
+        self.use.count("lost_track")
+        self.current = None
+        self._advice = None  # forgotten, not proved wrong
+        return True
 
     def take_messages(self, view: HumanView) -> list[str]:
         said = super().take_messages(view)
@@ -370,6 +487,8 @@ class SimHuman(SimulatedHuman):
     def answer(self, message: RobotMessage, view: HumanView) -> str | None:
         if message.kind == "suggestion":
             accept = self.trust.follows(self._advice_rng)
+            self.use.count("suggestions")
+            self.use.count("accepted" if accept else "refused")
             if accept and view.graph is not None:
                 self._agreed = {s.id for s in view.graph.subtasks if s.preferred == "human"}
             return self._advice_rng.choice(YES if accept else NO)
@@ -414,6 +533,7 @@ class SimHuman(SimulatedHuman):
         self._said_at["help"] = view.tick
         self._awaiting_help = True
         self.asked_help += 1
+        self.use.count("help_asked")
         text = self._help_rng.choice(HELP_ASKS)
         self._last_plain = "what should I do?"
         return text
