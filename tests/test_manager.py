@@ -317,3 +317,21 @@ def test_did_another_subtask_note_lands_on_the_release_not_the_success():
                                                   other.item)], w.state)
     success = [c for c in changes if c.new == "SUCCESS"]
     assert success and all("instead" not in c.note for c in success)
+
+
+def test_a_pot_started_for_a_request_settles_the_plans_start_of_that_pot():
+    # "start the pot now": a temporary "Start cooking" beside the plan's own. Once the pot
+    # cooks, the plan's step must be done too, or it is assigned on a cooking pot (where
+    # interacting does nothing) for the rest of the trial.
+    w = World()
+    plan = next(s for s in w.graph.subtasks if s.task_type == TaskType.OPERATING)
+    pot = plan.targets[0]
+    w.graph.update(plan.id, targets=[pot])  # narrowed to the pot the onions went into
+    temp = Subtask(id=w.graph.next_id(), name="Start cooking", task_type=TaskType.OPERATING,
+                   targets=[pot])
+    w.graph.apply(AddEmergency(subtask=temp))
+    changes = w.manager.observe(w.graph, [w.event("robot", EventKind.STARTED_COOKING, pot,
+                                                  "soup")], w.state)
+    assert w.graph.get(temp.id).status == Status.SUCCESS
+    assert w.graph.get(plan.id).status == Status.SUCCESS
+    assert any(c.subtask == plan.id and c.new == "SUCCESS" and c.chef is None for c in changes)

@@ -209,6 +209,8 @@ class Manager:
                 continue
             done_by_events.append(node.id)
             changes += self._succeed(graph, node, role)
+            if event.kind == EventKind.STARTED_COOKING:
+                changes += self._settle_started_pot(graph, node, event)
             if event.kind == EventKind.ADDED_TO_POT:
                 self._narrow_pot(graph, event.position, node.soup)
         for role in ROLES:
@@ -279,6 +281,26 @@ class Manager:
             return [StatusChange(s.id, s.name, "SUCCESS", s.status.value, None,
                                  f"the {s.item} was put down at {event.position}")]
         return []
+
+    def _settle_started_pot(self, graph: SubtaskGraph, node: Subtask, event: Event
+                            ) -> list[StatusChange]:
+        """A pot started by one "Start cooking" step (a temporary one the human asked for,
+        say) is started for every other step narrowed to that pot: left open, it would be
+        assigned on a cooking pot, where interacting does nothing, for the rest of the trial."""
+        changes: list[StatusChange] = []
+        for s in graph.subtasks:
+            if s.id == node.id or s.task_type != TaskType.OPERATING or \
+                    s.status == Status.SUCCESS or tuple(s.targets) != (event.position,):
+                continue
+            for r in ROLES:
+                if self._assigned[r] == s.id:
+                    self._assigned[r] = None
+            changes.append(StatusChange(s.id, s.name, s.status.value, Status.SUCCESS.value,
+                                        None, f"pot started by subtask {node.id}"))
+            for sid, old, new in graph.mark(s.id, Status.SUCCESS):
+                if sid != s.id:
+                    changes.append(StatusChange(sid, graph.get(sid).name, old.value, new.value))
+        return changes
 
     def _succeed(self, graph: SubtaskGraph, node: Subtask, role: str) -> list[StatusChange]:
         changes = [StatusChange(node.id, node.name, node.status.value, Status.SUCCESS.value,
