@@ -23,6 +23,10 @@ EASY, MEDIUM, HARD = 0.21, 0.33, 0.73  # task_complexity of the built-in layouts
     (MEDIUM, 0.55, 0.68, "inactive"),  # past the first seconds: a capable person leads
     (HARD, 0.55, 0.68, "superactive"),
     (HARD, 0.55, 0.4, "inactive"),   # ...unless the robot is clearly failing
+    (EASY, 0.4, 0.85, "inactive"),   # a plain kitchen, a capable person: a strong robot's
+                                     # instructions save them nothing (they weigh each one)
+    (EASY, 0.15, 0.85, "superactive"),  # ...but they close the gap of one out of their depth
+    (MEDIUM, 0.55, 0.85, "superactive"),  # a mixed recipe: a strong robot instructs everyone
 ])
 def test_the_rule_on_constructed_estimates(task, human, llm, level):
     assert AdaptiveMode().target(task, human, llm) == level
@@ -30,15 +34,16 @@ def test_the_rule_on_constructed_estimates(task, human, llm, level):
 
 def test_a_newcomer_to_a_demanding_kitchen_is_coached_first():
     # within coach_seconds of a kitchen with a mixed recipe (T above coach_above)
-    assert AdaptiveMode().target(MEDIUM, 0.55, 0.68, seconds=5) == "superactive"
-    assert AdaptiveMode().target(MEDIUM, 0.55, 0.68, seconds=12) == "inactive"
-    assert AdaptiveMode().target(EASY, 0.55, 0.68, seconds=5) == "inactive"  # plain recipe
-    assert AdaptiveMode().target(MEDIUM, 0.55, 0.4, seconds=5) == "inactive"  # LLM failing
-    assert AdaptiveMode(coach_seconds=0).target(MEDIUM, 0.55, 0.68, seconds=0) == "inactive"
+    coach = {"coach_seconds": 10.0}
+    assert AdaptiveMode(**coach).target(MEDIUM, 0.55, 0.68, seconds=5) == "superactive"
+    assert AdaptiveMode(**coach).target(MEDIUM, 0.55, 0.68, seconds=12) == "inactive"
+    assert AdaptiveMode(**coach).target(EASY, 0.55, 0.68, seconds=5) == "inactive"  # plain
+    assert AdaptiveMode(**coach).target(MEDIUM, 0.55, 0.4, seconds=5) == "inactive"  # failing
+    assert AdaptiveMode().target(MEDIUM, 0.55, 0.68, seconds=0) == "inactive"  # off by default
 
 
 def test_coaching_ends_with_a_switch_once_the_newcomer_has_had_it():
-    mode = AdaptiveMode()
+    mode = AdaptiveMode(coach_seconds=10.0)
     medium = {"task": MEDIUM, "human": 0.5, "llm": 0.68, "interruption": 0.3, "calls": 1.0}
     switches = [s for v in views(medium, range(120)) if (s := mode.observe(v))]
     assert [(s.from_mode, s.to_mode) for s in switches] == [("adaptive", "superactive"),
@@ -63,13 +68,13 @@ def test_auto_start_takes_the_level_of_the_first_estimates():
     fast = {**slow, "llm": 0.725}
     hard = {**slow, "task": HARD}
     for stats, level in ((slow, "inactive"), (fast, "superactive"), (hard, "superactive")):
-        mode = AdaptiveMode()
+        mode = AdaptiveMode(instruct_above=0.0)  # a strong LLM instructs on any kitchen
         first = mode.observe(views(stats, range(1))[0])
         assert first is not None and (first.from_mode, first.to_mode) == ("adaptive", level)
 
 
 def test_the_start_waits_for_the_first_calls_record():
-    mode = AdaptiveMode()
+    mode = AdaptiveMode(instruct_above=0.0)
     none_yet = {"task": EASY, "human": 0.5, "llm": 0.7, "interruption": 0.3, "calls": 0.0}
     assert mode.observe(views(none_yet, range(1))[0]) is None
     first = mode.observe(views({**none_yet, "llm": 0.725, "calls": 1.0}, range(1, 2))[0])
@@ -77,7 +82,7 @@ def test_the_start_waits_for_the_first_calls_record():
 
 
 def test_hysteresis_needs_more_than_the_margin_to_flip_back():
-    mode = AdaptiveMode(margin=0.05, strong=0.7)
+    mode = AdaptiveMode(margin=0.05, strong=0.7, instruct_above=0.0)
     assert mode.target(EASY, 0.5, 0.8) == "superactive"
     assert mode.target(EASY, 0.5, 0.67) == "superactive"  # below strong, not by the margin
     assert mode.target(EASY, 0.5, 0.64) == "inactive"

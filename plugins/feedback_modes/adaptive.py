@@ -18,13 +18,18 @@ instructions save them decisions); with the study's slow, often wrong robot
 superactive 22.5 against inactive 13.9), while on easy and medium its late and
 wrong advice cost more than it gave (inactive best). So:
 
-- C_l above `strong` (and above T): superactive, the robot closes whatever gap there is;
+- C_l above `strong` (and above T): superactive, the robot closes whatever gap there is,
+  on a kitchen above `instruct_above` (a mixed recipe or worse) or for a person out of
+  their depth; on a plain kitchen a capable person weighs each instruction as long as
+  deciding alone (the sim's `checking`) and gains nothing from it, so inactive (plain
+  `rules`, easy, tuning seeds 0 and 3-6 pooled: inactive 148.4, superactive 143.1);
 - C_h below T (out of their depth) and C_l above `failing` (the LLM is weak but not
   clearly failing): superactive;
-- new to a demanding kitchen (T above `coach_above`: a mixed recipe or worse, within
-  the first `coach_seconds`): counted as out of their depth; instructions teach the
-  recipe and the places (a person learns a step by doing it), then the robot falls
-  silent for the capable (degraded, medium: +4.0 over inactive, interval -1.6 to 9.5);
+- new to a demanding kitchen (T above `coach_above`, within the first `coach_seconds`):
+  counted as out of their depth; instructions teach the recipe and the places, then
+  the robot falls silent for the capable. **Off by default** (`coach_seconds` 0): once
+  the sim person weighs instructions and re-plans for them, coaching cost more than it
+  taught (degraded, medium, tuning seeds pooled: -1.3 [-6.9, 4.3] against inactive);
 - otherwise inactive: a capable person leads, and a weak robot works without words;
 - talk that costs this person much (the interruption estimate above
   `interruption_limit`: they stand still after most messages) steps the level
@@ -77,8 +82,8 @@ class AdaptiveMode:
                  settle_seconds: float = 2.0,
                  dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
                  interruption_limit: float = 0.9, strong: float = 0.72,
-                 failing: float = 0.5, coach_seconds: float = 10.0,
-                 coach_above: float = 0.3,
+                 failing: float = 0.5, coach_seconds: float = 0.0,
+                 coach_above: float = 0.3, instruct_above: float = 0.3,
                  start: str = AUTO) -> None:
         if start not in (*LEVELS, AUTO):
             raise ValueError(f"start must be one of {(*LEVELS, AUTO)}, not {start!r}")
@@ -88,6 +93,7 @@ class AdaptiveMode:
         self.failing = failing
         self.coach_seconds = coach_seconds
         self.coach_above = coach_above
+        self.instruct_above = instruct_above
         self.settle_seconds = settle_seconds
         self.dwell_seconds = dwell_seconds
         self.warmup_seconds = warmup_seconds
@@ -131,7 +137,10 @@ class AdaptiveMode:
         self._llm_works = _above(self._llm_works, llm, self.failing, m)
         new_here = seconds < self.coach_seconds and task > self.coach_above
         out_of_depth = not self._human_above or new_here
-        superactive = self._strong or (out_of_depth and self._llm_works)
+        # A strong LLM instructs where the kitchen asks for it; on a plain one a capable
+        # person weighs each instruction as long as deciding alone, and gains nothing.
+        strong = self._strong and (task > self.instruct_above or not self._human_above)
+        superactive = strong or (out_of_depth and self._llm_works)
         self._costly = _above(self._costly, interruption, self.interruption_limit, m)
         goal = "superactive" if superactive else "inactive"
         if self._costly:
