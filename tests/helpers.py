@@ -50,3 +50,16 @@ def start_situation(layout_name: str = "easy") -> Situation:
                      order=order, graph=SubtaskGraph(standard_subtasks(layout, order), layout,
                                                      order),
                      robot=layout.robot, free=("robot", "human"))
+
+
+def start_view(layout: str):
+    """A layout and the human's view at the start of an inactive session on it."""
+    from hrtml_plugins.humans import GreedyHuman
+
+    from hrtml_core.framework.session import Session, SessionConfig
+
+    lay = load_layout(layout)
+    session = Session(SessionConfig(layout=layout, mode="inactive"), GreedyHuman(lay, 0, 0),
+                      pm=built_in_pm())
+    session.start()
+    return lay, session.human_view()

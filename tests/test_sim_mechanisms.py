@@ -13,14 +13,12 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from helpers import built_in_pm
-from hrtml_plugins.humans import GreedyHuman, SimHuman
+from helpers import start_view
+from hrtml_plugins.humans import SimHuman
 from hrtml_plugins.humans.person import DECIDE_SECONDS
 from hrtml_plugins.humans.time_use import TICK_KINDS
 
 from hrtml_core.framework.humans import RobotMessage
-from hrtml_core.framework.session import Session, SessionConfig
-from hrtml_core.kitchen import load_layout
 from hrtml_core.reasoning.instructions import instruction
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,12 +26,6 @@ QUIET = {"pace": 0.25, "initiative": 0.0, "asking": 0.0, "reading": 0.0}
 EXPERT = {**QUIET, "knowledge": 1.0, "skill": 1.0, "trust": 1.0}
 
 
-def start_view(layout: str):
-    lay = load_layout(layout)
-    session = Session(SessionConfig(layout=layout, mode="inactive"), GreedyHuman(lay, 0, 0),
-                      pm=built_in_pm())
-    session.start()
-    return lay, session.human_view()
 
 
 def words_for(lay, view, sid: int) -> str:

@@ -6,8 +6,8 @@ import random
 from dataclasses import replace
 
 import pytest
-from helpers import built_in_pm
-from hrtml_plugins.humans import GreedyHuman, SimHuman
+from helpers import built_in_pm, start_view
+from hrtml_plugins.humans import SimHuman
 from hrtml_plugins.humans.behaviour import Behaviour
 from hrtml_plugins.humans.knowledge import Knowledge, Trust, facts_of, layout_facts
 from hrtml_plugins.humans.mistakes import YIELD_SECONDS
@@ -23,12 +23,6 @@ from hrtml_core.kitchen import load_layout
 QUIET = {"pace": 0.25, "initiative": 0.0, "reading": 0.1}
 
 
-def start_view(layout: str):
-    lay = load_layout(layout)
-    session = Session(SessionConfig(layout=layout, mode="inactive"), GreedyHuman(lay, 0, 0),
-                      pm=built_in_pm())
-    session.start()
-    return lay, session.human_view()
 
 
 def tomato_instruction(lay, view) -> tuple[str, int]:
