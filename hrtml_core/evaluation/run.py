@@ -87,8 +87,7 @@ class EvalSink:
     def finish_trial(self, trial_id: int, score: int, soups: int, status: str = "finished"
                      ) -> None:
         self.flush()
-        self.metrics[READING_TICKS] = reading_ticks_of(self.human)
-        self.metrics.update(time_use_of(self.human))
+        self.metrics.update(end_metrics(self.human))
         self.store.record_metrics(trial_id, self.metrics)
         self.store.finish_trial(trial_id, score, soups, status=status)  # type: ignore[arg-type]
 
@@ -128,6 +127,12 @@ def time_use_of(human: Any) -> dict[str, int]:
     if not callable(report):
         return {}
     return {f"{HUMAN_METRIC}{k}": int(v) for k, v in report().items()}
+
+
+def end_metrics(human: Any) -> dict[str, MetricValue]:
+    """What a trial's human reports when it ends: reading time and its own time use
+    (written by every sink, local or shipped to a cluster, so the stores agree)."""
+    return {READING_TICKS: reading_ticks_of(human), **time_use_of(human)}
 
 
 @dataclass

@@ -16,9 +16,8 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from hrtml_core.evaluation.metrics import READING_TICKS
 from hrtml_core.evaluation.plan import TrialSpec
-from hrtml_core.evaluation.run import claim, open_session, reading_ticks_of, with_eval
+from hrtml_core.evaluation.run import claim, end_metrics, open_session, with_eval
 from hrtml_core.framework.records import TickRecord, TrialInfo
 from hrtml_core.plugins import HrtmlPluginManager
 from hrtml_core.store.rows import MetricValue
@@ -62,7 +61,7 @@ class ShippingSink:
 
     def finish_trial(self, trial_id: int, score: int, soups: int,
                      status: str = "finished") -> None:
-        self.metrics[READING_TICKS] = reading_ticks_of(self.human)
+        self.metrics.update(end_metrics(self.human))
         self.ended = (score, soups, status)
 
 
