@@ -23,6 +23,9 @@ Each behaviour comes from one mechanism with its own parameter (docs/humans.md):
 - **asking** (`asking`): requests for help ("what should I do?") per minute while lost
   (nothing they know to do) with the chat open; the robot's answer is read and trusted
   as an instruction is.
+- **checking**, **replan**, **overload**, **habit**: what an instruction costs the capable, what
+  dropping one's own next step costs, losing one's step to a message when out of one's
+  depth, and how little thought the next step of a role takes (docs/humans.md).
 - **pace** (`pace`): seconds between key presses (lognormal around it); between
   presses the person stands still.
 
