@@ -13,6 +13,13 @@ Reads an `hrtml eval` store (nothing is played): the simulated person's own coun
   contradicting their step; suggestions heard / accepted / useless; requests for help.
 
     python bench/mode_effects.py /tmp/people-0.db [--json FILE]
+    python bench/mode_effects.py --study /tmp/s0.db /tmp/s3.db ...
+
+`--study` prints instead the view the issue's targets are stated in, per store and
+pooled over the stores given (one seed each): the layout means over the four fixed
+agents, their ratios to easy, every ordering of HRT-ML's text with its margin
+(`hrtml_core/evaluation/hrtml_study.toml`), and adaptive minus the best fixed mode,
+paired per participant with a 95 % t interval.
 
 Only trials whose human model reports its time (the `sim`) count in the person's columns.
 """
@@ -26,6 +33,9 @@ import statistics
 import sys
 from collections import defaultdict
 from pathlib import Path
+
+from hrtml_core.evaluation.calibrate import AGENTS, figures, load_targets
+from hrtml_core.evaluation.metrics import TrialMetrics, paired_comparison, trial_metrics
 
 MODES = ("inactive", "passive", "active", "superactive", "adaptive")
 LAYOUTS = ("tutorial", "easy", "medium", "hard")
@@ -83,6 +93,35 @@ def effects(db: str | Path) -> list[dict[str, float | str | int]]:
     return out
 
 
+def study(metrics: list[TrialMetrics]) -> dict:
+    """The targets' view of some trials: means, ratios, ordering margins, adaptive - best."""
+    targets = load_targets()
+    scores: dict[tuple[str, str], list[float]] = defaultdict(list)
+    for m in metrics:
+        scores[(m.layout, m.mode)].append(float(m.score))
+    if not all((lay, a) in scores for lay in targets.layouts for a in AGENTS):
+        raise ValueError("the study view needs every fixed mode on easy, medium and hard")
+    fig = figures(dict(scores), targets)
+    return {"means": fig.means, "ratios": fig.ratios,
+            "orderings": [(name, value) for name, value, _ in fig.orderings],
+            "adaptive": paired_comparison(metrics) if any(
+                m.mode == "adaptive" for m in metrics) else []}
+
+
+def _study_lines(label: str, view: dict) -> list[str]:
+    means = " / ".join(f"{v:.1f}" for v in view["means"].values())
+    ratios = " ".join(f"{k} {v:.2f}" for k, v in view["ratios"].items())
+    order = "; ".join(f"{name.replace(' (margin)', '')} {value:+.1f}" if "margin" in name
+                      else f"{name} {value:.2f}" for name, value in view["orderings"])
+    lines = [f"{label}: means {means}; {ratios}", f"  orderings: {order}"]
+    for r in view["adaptive"]:
+        ci = (f"[{r['ci_low']:.1f}, {r['ci_high']:.1f}]" if r["ci_low"] is not None
+              else "[-]")
+        lines.append(f"  adaptive - {r['best_fixed']} on {r['layout']}: "
+                     f"{r['diff_mean']:+.1f} {ci} (n {r['pairs']})")
+    return lines
+
+
 def _table(rows: list[dict], columns: tuple[str, ...], title: str) -> str:
     head = ["layout", "mode", *(SHORT.get(c, c) for c in columns)]
     lines = [title, "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
@@ -95,12 +134,22 @@ def _table(rows: list[dict], columns: tuple[str, ...], title: str) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("db", help="an hrtml eval store (--db)")
+    ap.add_argument("db", nargs="+", help="an hrtml eval store (--db); with --study, several")
     ap.add_argument("--json", help="also write the rows to this file")
+    ap.add_argument("--study", action="store_true",
+                    help="the targets' view (means, ratios, orderings, adaptive - best)")
     args = ap.parse_args()
-    if not Path(args.db).is_file():
-        print(f"error: no store at {args.db}", file=sys.stderr)
+    for db in args.db:
+        if not Path(db).is_file():
+            print(f"error: no store at {db}", file=sys.stderr)
+            raise SystemExit(2)
+    if args.study:
+        _print_study(args.db)
+        return
+    if len(args.db) > 1:
+        print("error: one store at a time (several only with --study)", file=sys.stderr)
         raise SystemExit(2)
+    args.db = args.db[0]
     try:
         rows = effects(args.db)
     except sqlite3.DatabaseError as error:
@@ -113,6 +162,20 @@ def main() -> None:
     print(_table(rows, ADVICE, "Advice per trial"))
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
+
+
+def _print_study(dbs: list[str]) -> None:
+    pooled: list[TrialMetrics] = []
+    try:
+        for db in dbs:
+            metrics = trial_metrics(db)
+            pooled += metrics
+            print("\n".join(_study_lines(db, study(metrics))))
+        if len(dbs) > 1:
+            print("\n".join(_study_lines("pooled", study(pooled))))
+    except (sqlite3.DatabaseError, ValueError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 if __name__ == "__main__":
