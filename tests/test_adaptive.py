@@ -23,13 +23,20 @@ EASY, MEDIUM, HARD = 0.21, 0.33, 0.73  # task_complexity of the built-in layouts
     (MEDIUM, 0.55, 0.68, "inactive"),  # past the first seconds: a capable person leads
     (HARD, 0.55, 0.68, "superactive"),
     (HARD, 0.55, 0.4, "inactive"),   # ...unless the robot is clearly failing
+    (EASY, 0.4, 0.85, "superactive"),  # a strong robot instructs on any kitchen by default
+])
+def test_the_rule_on_constructed_estimates(task, human, llm, level):
+    assert AdaptiveMode().target(task, human, llm) == level
+
+
+@pytest.mark.parametrize("task,human,llm,level", [
     (EASY, 0.4, 0.85, "inactive"),   # a plain kitchen, a capable person: a strong robot's
                                      # instructions save them nothing (they weigh each one)
     (EASY, 0.15, 0.85, "superactive"),  # ...but they close the gap of one out of their depth
     (MEDIUM, 0.55, 0.85, "superactive"),  # a mixed recipe: a strong robot instructs everyone
 ])
-def test_the_rule_on_constructed_estimates(task, human, llm, level):
-    assert AdaptiveMode().target(task, human, llm) == level
+def test_instruct_above_keeps_a_strong_robot_quiet_on_a_plain_kitchen(task, human, llm, level):
+    assert AdaptiveMode(instruct_above=0.3).target(task, human, llm) == level
 
 
 def test_a_newcomer_to_a_demanding_kitchen_is_coached_first():

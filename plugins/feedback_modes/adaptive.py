@@ -19,10 +19,10 @@ superactive 22.5 against inactive 13.9), while on easy and medium its late and
 wrong advice cost more than it gave (inactive best). So:
 
 - C_l above `strong` (and above T): superactive, the robot closes whatever gap there is,
-  on a kitchen above `instruct_above` (a mixed recipe or worse) or for a person out of
-  their depth; on a plain kitchen a capable person weighs each instruction as long as
-  deciding alone (the sim's `checking`) and gains nothing from it, so inactive (plain
-  `rules`, easy, tuning seeds 0 and 3-6 pooled: inactive 148.4, superactive 143.1);
+  on a kitchen above `instruct_above` or for a person out of their depth. The default
+  0 instructs on any kitchen: a threshold of 0.3 (inactive for a capable person on easy)
+  cost adaptive 2.2 points in each layout under plain `rules` against the rule without it
+  (tuning seeds 0, 3, 4 pooled; no effect under `degraded:rules`, docs/evaluation.md);
 - C_h below T (out of their depth) and C_l above `failing` (the LLM is weak but not
   clearly failing): superactive;
 - new to a demanding kitchen (T above `coach_above`, within the first `coach_seconds`):
@@ -83,7 +83,7 @@ class AdaptiveMode:
                  dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
                  interruption_limit: float = 0.9, strong: float = 0.72,
                  failing: float = 0.5, coach_seconds: float = 0.0,
-                 coach_above: float = 0.3, instruct_above: float = 0.3,
+                 coach_above: float = 0.3, instruct_above: float = 0.0,
                  start: str = AUTO) -> None:
         if start not in (*LEVELS, AUTO):
             raise ValueError(f"start must be one of {(*LEVELS, AUTO)}, not {start!r}")
@@ -137,8 +137,8 @@ class AdaptiveMode:
         self._llm_works = _above(self._llm_works, llm, self.failing, m)
         new_here = seconds < self.coach_seconds and task > self.coach_above
         out_of_depth = not self._human_above or new_here
-        # A strong LLM instructs where the kitchen asks for it; on a plain one a capable
-        # person weighs each instruction as long as deciding alone, and gains nothing.
+        # A strong LLM instructs on a kitchen above instruct_above (by default any), or
+        # for a person out of their depth.
         strong = self._strong and (task > self.instruct_above or not self._human_above)
         superactive = strong or (out_of_depth and self._llm_works)
         self._costly = _above(self._costly, interruption, self.interruption_limit, m)

@@ -85,8 +85,10 @@ BLOCKED_TALK = 10.0
 """Being blocked by the robot makes speaking up this many times as likely."""
 REPLAN_SECONDS = 1.5
 """Default `replan`: dropping a plan of one's own for an instruction that names another step."""
-OVERLOAD = 0.5
-"""Default `overload`: chance scale of losing track when a message comes while overloaded."""
+OVERLOAD = 0.0
+"""Default `overload`: chance scale of losing track when a message comes while overloaded.
+Off (0) by default: with 0.5, six of the eight target figures moved away from the study on
+the tuning seeds (docs/evaluation.md, the ablation); the mechanism stays for `--population`."""
 CHECKING = 1.0
 """Default `checking`: the share of a decision's time a capable person spends weighing an
 instruction before following it."""
