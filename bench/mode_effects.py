@@ -36,6 +36,7 @@ from pathlib import Path
 
 from hrtml_core.evaluation.calibrate import AGENTS, figures, load_targets
 from hrtml_core.evaluation.metrics import TrialMetrics, paired_comparison, trial_metrics
+from hrtml_core.store.schema import StoreError
 
 MODES = ("inactive", "passive", "active", "superactive", "adaptive")
 LAYOUTS = ("tutorial", "easy", "medium", "hard")
@@ -173,7 +174,7 @@ def _print_study(dbs: list[str]) -> None:
             print("\n".join(_study_lines(db, study(metrics))))
         if len(dbs) > 1:
             print("\n".join(_study_lines("pooled", study(pooled))))
-    except (sqlite3.DatabaseError, ValueError) as error:
+    except (sqlite3.DatabaseError, StoreError, ValueError) as error:
         print(f"error: {error}", file=sys.stderr)
         raise SystemExit(2) from None
 
