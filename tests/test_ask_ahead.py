@@ -175,3 +175,23 @@ def test_an_idle_robot_waiting_on_the_human_s_step_gets_its_next_one_when_that_i
     assert applied, "no answer asked ahead of the human's step was applied"
     for p, human, done in applied:
         assert human != p.after and done == Status.SUCCESS  # done when it was applied
+
+
+def test_a_replay_gives_the_applied_prefetched_answers_as_assign_and_skips_the_unapplied(
+        tmp_path):
+    from hrtml_plugins.llm_backends.replay import ReplayBackend
+
+    from hrtml_core.framework.records import UNAPPLIED
+
+    store = Store(tmp_path / "s.db")
+    session = Session(SessionConfig(layout="easy", mode="passive", seconds=30),
+                      Follower("easy"), pm=built_in_pm(), sink=store, backend=Slow(2.5))
+    summary = session.run()
+    calls = store.backend_calls(summary.trial_id)
+    store.close()
+    assert any(c.kind == LABEL and c.outcome == "ok" for c in calls)
+    assert any(c.outcome in UNAPPLIED for c in calls)  # discarded or late ones exist
+    used = [c for c in calls if c.kind in ("assign", LABEL) and c.outcome not in UNAPPLIED]
+    replay = ReplayBackend(tmp_path / "s.db", summary.trial_id)
+    assert replay.remaining["assign"] == len(used)
+    assert LABEL not in replay.remaining

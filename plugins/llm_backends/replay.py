@@ -16,7 +16,10 @@ again like any backend's: an answer the game now refuses is replaced the same
 way.
 
 What is replayed is what was *used*: for a recorded call that fell back, the
-fallback's answer. The replay answers at once (`inline`), so a trial recorded
+fallback's answer; a call whose answer was never applied (late, cancelled, a
+prefetched answer discarded) is skipped, and a prefetched assign answer that was
+applied (`assign_ahead`, see `framework.ahead`) is replayed as the assign answer
+it was, in the order it was applied. The replay answers at once (`inline`), so a trial recorded
 with a slow backend on the virtual clock is reproduced without the latency
 lag; `last_call` gives the recorded call (latency, tokens) for whoever wants
 to charge it.
@@ -30,8 +33,10 @@ from pathlib import Path
 from typing import Any
 
 from hrtml_core.errors import HrtmlError
+from hrtml_core.framework.ahead import LABEL as ASKED_AHEAD
+from hrtml_core.framework.records import UNAPPLIED
 from hrtml_core.reasoning.backend import Backend
-from hrtml_core.reasoning.requests import Completion, Request
+from hrtml_core.reasoning.requests import Completion, Request, RequestKind
 from hrtml_core.store import Store, StoredCall
 
 
@@ -67,7 +72,11 @@ class ReplayBackend(Backend):
         self.trial_id = trial_id
         self._queues: dict[str, deque[StoredCall]] = {}
         for call in self.recorded:
-            self._queues.setdefault(call.kind, deque()).append(call)
+            if call.outcome in UNAPPLIED:
+                continue  # never applied: the trial did not use it
+            kind = RequestKind.ASSIGN.value if call.kind == ASKED_AHEAD else call.kind
+            self._queues.setdefault(kind, deque()).append(call)
+        self._used = Counter({kind: len(q) for kind, q in self._queues.items()})
         self.last_call: StoredCall | None = None
         """The recorded call behind the last answer given."""
         self.missed: Counter[str] = Counter()
@@ -92,9 +101,8 @@ class ReplayBackend(Backend):
         queue = self._queues.get(kind)
         if not queue:
             self.missed[kind] += 1
-            total = sum(1 for c in self.recorded if c.kind == kind)
             raise ReplayExhausted(f"replay of trial {self.trial_id} ({self.db.name}): no "
-                                  f"recorded {kind} answer left ({total} recorded)")
+                                  f"recorded {kind} answer left ({self._used[kind]} used in the trial)")
         call = queue.popleft()
         self.last_call = call
         answer = request.response_model.model_validate(_decode(call.response))
