@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from hrtml_core.framework.robot import Goal, RobotExecutor
-from hrtml_core.framework.robot.courtesy import Courtesy
 from hrtml_core.graph.graph import SubtaskGraph
 from hrtml_core.graph.progress import feasible
 from hrtml_core.graph.subtask import OPEN_STATUSES, Subtask, TaskType
@@ -15,8 +14,6 @@ from hrtml_core.kitchen.usable import usable
 from hrtml_core.planning.costs import cost_table
 from hrtml_core.planning.protocol import Planner
 
-ASIDE = "step aside for the human"
-"""The label of a goal that takes an idle robot off the human's way."""
 STRAY_WAIT = 6
 """Ticks a chef holds an item for later while empty-handed work waits, before putting it down."""
 
@@ -35,7 +32,6 @@ class RobotAgent:
         self.costs = cost_table(layout)
         self.blocking = blocking_cells(layout)
         self.parking = parking_cells(layout)
-        self.courtesy = Courtesy(layout, self.costs, self.blocking)
 
     def goal_for(self, subtask: Subtask, state: KitchenState) -> Goal:
         if subtask.task_type == TaskType.MOVING:
@@ -117,54 +113,14 @@ class RobotAgent:
                 return Goal(destination=min(options)[2], label="park out of the way")
         return None
 
-    def _aside_goal(self, state: KitchenState, other_targets: tuple[int, ...],
-                    own_targets: tuple[int, ...]) -> Goal | None:
-        """Nothing to do this tick and in the human's way: a cell off it (see `courtesy`).
-
-        None when the robot is fine where it is or has nowhere better to go.
-        """
-        other_chef = self.layout.seats.other(self.chef)
-        me, other = state.chefs[self.chef].cell, state.chefs[other_chef].cell
-        current = self.executor.goal
-        keep = current.destination if current is not None and current.label == ASIDE else None
-        cell = self.courtesy.refuge(
-            me, other, self.courtesy.human_targets(state, other_chef, other_targets),
-            own_targets, keep)
-        if cell is None or (cell == me and keep is None):
-            return None
-        return Goal(destination=cell, label=ASIDE)
-
-    def _stay_aside(self, state: KitchenState) -> Goal | None:
-        """Already stepped aside and nowhere better: wait there, not back in the corridor."""
-        current = self.executor.goal
-        if current is None or current.label != ASIDE:
-            return None
-        return Goal(destination=state.chefs[self.chef].cell, label=ASIDE)
-
-    def _waiting_at_goal(self, goal: Goal, subtask_id: int, state: KitchenState) -> bool:
-        """At (or stepped aside from) a goal none of whose targets it can use yet: waiting."""
-        if not goal.targets or self._subtask != subtask_id:
-            return False
-        held = state.chefs[self.chef].held
-        if any(usable(self.layout, t, held, state) for t in goal.targets):
-            return False
-        current = self.executor.goal
-        return self.executor.status in ("arrived", "interacting") or (
-            current is not None and current.label == ASIDE)
-
     def act(self, state: KitchenState, graph: SubtaskGraph | None,
             subtask_id: int | None, other_targets: tuple[int, ...] = ()) -> str:
         """One action for this tick; `other_targets`: where the other chef is heading."""
         goal = None
         if subtask_id is not None and graph is not None and subtask_id in graph:
             goal = self.goal_for(graph.get(subtask_id), state)
-            if self.role == "robot" and self._waiting_at_goal(goal, subtask_id, state):
-                goal = self._aside_goal(state, other_targets, goal.targets) or (
-                    self._stay_aside(state) or goal)
         elif subtask_id is None:
-            goal = self._stray_goal(state, graph) or (
-                self._aside_goal(state, other_targets, ()) if self.role == "robot"
-                else self._park_goal(state, other_targets))
+            goal = self._stray_goal(state, graph) or self._park_goal(state, other_targets)
         retry = self.executor.status in ("interacting", "arrived") and subtask_id == self._subtask
         if goal != self.executor.goal or retry:
             self.executor.set_goal(goal)
