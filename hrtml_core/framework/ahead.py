@@ -35,7 +35,7 @@ from dataclasses import dataclass, replace
 
 from hrtml_core.framework.calls import CallRunner
 from hrtml_core.graph.graph import SubtaskGraph
-from hrtml_core.graph.progress import feasible
+from hrtml_core.graph.progress import feasible, finish_parents_of_same_item
 from hrtml_core.graph.subtask import Status, Subtask, TaskType
 from hrtml_core.kitchen.rules import Kitchen
 from hrtml_core.kitchen.state import Chef, Item, KitchenState, Soup, item_name
@@ -66,6 +66,14 @@ class Prefetch:
     asked_tick: int
     result: CallResult | None = None
     answered_tick: int | None = None
+
+    def dropped(self, why: str) -> CallRecord:
+        """The answer's record as discarded, saying when it was asked and answered, and why."""
+        assert self.result is not None
+        record = self.result.record
+        note = f"asked at tick {self.asked_tick}, answered at {self.answered_tick}{why}"
+        return replace(record, outcome=DISCARDED,
+                       error=f"{note}; {record.error}" if record.error else note)
 
 
 @dataclass
@@ -140,8 +148,7 @@ class AskAhead:
         """The situation to ask about, or None when it offers the robot nothing to take
         (not asked again for this subtask)."""
         ahead = project(situation, kitchen, sid, who)
-        taken = {s for s in ahead.assigned.values() if s is not None}
-        if not takeable(ahead, "robot", taken, preferences=False):
+        if not takeable(ahead, "robot", ahead.taken, preferences=False):
             self._tried = (who, sid, id(situation.graph))
             return None
         return ahead
@@ -158,10 +165,8 @@ class AskAhead:
                 return []  # void, but still on its way: dropped once it has come
             self.prefetch = None
             self.discarded += 1
-            return [_discarded(p.result.record, f"asked at tick {p.asked_tick}, answered at "
-                                                f"{p.answered_tick}, dropped at {tick}: the "
-                                                "robot was given a step before the "
-                                                "human's was done")]
+            return [p.dropped(f", dropped at {tick}: the robot was given a step before the "
+                              "human's was done")]
         step = self.step_to_wait_for(now, asking_robot)
         if step is None or runner.busy(LABEL):
             return []
@@ -192,10 +197,9 @@ class AskAhead:
         p = self.prefetch
         if p is None or p.result is None:
             return None
-        taken = {s for s in now.assigned.values() if s is not None}
         waiting = p.who == "human" and now.graph is p.graph and \
             now.assigned.get("human") == p.after
-        robot_has_work = waiting and takeable(now, "robot", taken, preferences=False)
+        robot_has_work = waiting and takeable(now, "robot", now.taken, preferences=False)
         if waiting and not robot_has_work:
             return None  # the human's step the answer follows is not done yet
         self.prefetch = None
@@ -209,9 +213,7 @@ class AskAhead:
             return Outcome(answer.model_copy(update={"human_subtask": None,
                                                      "instruction": ""}), record)
         self.discarded += 1
-        return Outcome(None, _discarded(record, f"asked at tick {p.asked_tick}, answered at "
-                                                f"{p.answered_tick}, dropped at {tick}: "
-                                                f"{problem}"))
+        return Outcome(None, p.dropped(f", dropped at {tick}: {problem}"))
 
     def _problem(self, p: Prefetch, answer: AssignmentAnswer, now: Situation) -> str | None:
         """Why the prefetched answer cannot be applied now (None: it can)."""
@@ -224,8 +226,7 @@ class AskAhead:
         problems = check_answer(RequestKind.ASSIGN, robot_only, now)
         if problems:
             return "; ".join(problems)
-        taken = {s for s in now.assigned.values() if s is not None}
-        if sid not in {n.id for n, _ in takeable(now, "robot", taken, preferences=False)}:
+        if sid not in {n.id for n, _ in takeable(now, "robot", now.taken, preferences=False)}:
             return f"subtask {sid} is no longer takeable by the robot"
         return None
 
@@ -241,9 +242,8 @@ class AskAhead:
         if p is None or p.result is None:
             return []
         self.discarded += 1
-        return [_discarded(p.result.record, f"asked at tick {p.asked_tick}, answered at "
-                                            f"{p.answered_tick}; the robot was still on "
-                                            f"its step when the trial ended at tick {tick}")]
+        return [p.dropped(f"; the robot was still on its step when the trial ended at "
+                          f"tick {tick}")]
 
     def tick(self, robot_free: bool, asked_for_robot: bool, human_task: int | None) -> None:
         """Count a tick the robot waited for an assignment (after the assign phase): one
@@ -261,11 +261,6 @@ class AskAhead:
 def labelled(result: CallResult) -> CallResult:
     """A prefetched call's result, its record under its own kind."""
     return replace(result, record=replace(result.record, kind=LABEL))
-
-
-def _discarded(record: CallRecord, why: str) -> CallRecord:
-    return replace(record, outcome=DISCARDED,
-                   error=f"{why}; {record.error}" if record.error else why)
 
 
 # ----------------------------------------------------------------- projection --
@@ -288,10 +283,7 @@ def project(situation: Situation, kitchen: Kitchen, sid: int, who: str = "robot"
     assert situation.graph is not None
     graph = situation.graph.copy()
     node = graph.get(sid)
-    for pid in node.parents:
-        parent = graph.get(pid)
-        if parent.status != Status.SUCCESS and node.item and parent.item == node.item:
-            graph.mark(pid, Status.SUCCESS)
+    finish_parents_of_same_item(graph, node)
     graph.mark(sid, Status.SUCCESS)
     left = ticks_left(node, situation, who) or 0
     state = _chef_after(situation, kitchen, node, who)

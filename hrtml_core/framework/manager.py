@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 from hrtml_core.graph.graph import SubtaskGraph
-from hrtml_core.graph.progress import arrived, feasible, finishes
+from hrtml_core.graph.progress import arrived, feasible, finish_parents_of_same_item, finishes
 from hrtml_core.graph.subtask import OPEN_STATUSES, Role, Status, Subtask, TaskType
 from hrtml_core.kitchen.seats import Seats
 from hrtml_core.kitchen.state import Event, EventKind, KitchenState
@@ -296,36 +296,34 @@ class Manager:
             if s.id == node.id or s.task_type != TaskType.OPERATING or \
                     s.status == Status.SUCCESS or tuple(s.targets) != (event.position,):
                 continue
-            for r in ROLES:
-                if self._assigned[r] == s.id:
-                    self._assigned[r] = None
+            self._unassign(s.id)
             changes.append(StatusChange(s.id, s.name, s.status.value, Status.SUCCESS.value,
                                         None, f"pot started by subtask {node.id}"))
-            for sid, old, new in graph.mark(s.id, Status.SUCCESS):
-                if sid != s.id:
-                    changes.append(StatusChange(sid, graph.get(sid).name, old.value, new.value))
+            changes += self._mark_done(graph, s.id)
         return changes
+
+    def _unassign(self, sid: int) -> None:
+        """Whoever was on subtask `sid` is free of it."""
+        for r in ROLES:
+            if self._assigned[r] == sid:
+                self._assigned[r] = None
+
+    @staticmethod
+    def _mark_done(graph: SubtaskGraph, sid: int) -> list[StatusChange]:
+        """Mark `sid` done; the changes it brings to the other subtasks (readiness)."""
+        return [StatusChange(other, graph.get(other).name, old.value, new.value)
+                for other, old, new in graph.mark(sid, Status.SUCCESS) if other != sid]
 
     def _succeed(self, graph: SubtaskGraph, node: Subtask, role: str) -> list[StatusChange]:
         changes = [StatusChange(node.id, node.name, node.status.value, Status.SUCCESS.value,
                                 role)]
-        # Whoever was on it is free again; if the other chef had it, it loses it.
-        for r in ROLES:
-            if self._assigned[r] == node.id:
-                self._assigned[r] = None
+        self._unassign(node.id)  # whoever was on it (the other chef too) is free of it
         mine = self._assigned[role]
         if mine is not None and mine != node.id:
             # The chef did another ready subtask than the one suggested: give that one back.
             changes += self.release(graph, role, f"did subtask {node.id} instead")
-        # Out-of-order completion: unfinished parents of the same item are done too.
-        for pid in node.parents:
-            parent = graph.get(pid)
-            if parent.status != Status.SUCCESS and parent.item == node.item and node.item:
-                graph.mark(pid, Status.SUCCESS)
-        for sid, old, new in graph.mark(node.id, Status.SUCCESS):
-            if sid != node.id:
-                changes.append(StatusChange(sid, graph.get(sid).name, old.value, new.value))
-        return changes
+        finish_parents_of_same_item(graph, node)  # out-of-order completion
+        return changes + self._mark_done(graph, node.id)
 
     def _narrow_pot(self, graph: SubtaskGraph, pot: int | None, soup: int) -> None:
         """Once the first ingredient is in a pot, the rest of this soup uses that pot."""

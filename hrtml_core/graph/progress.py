@@ -74,3 +74,14 @@ def leads_on(subtask: Subtask, graph: SubtaskGraph) -> bool:
     return not kids or any(all(p == subtask.id or p not in graph or
                                graph.get(p).status == Status.SUCCESS for p in k.parents)
                            for k in kids)
+
+
+def finish_parents_of_same_item(graph: SubtaskGraph, subtask: Subtask) -> None:
+    """Mark done the unfinished parents of `subtask` that handle the same item: done out
+    of order (the human put an onion in before its "get" counted), they are done too."""
+    if not subtask.item:
+        return
+    for pid in subtask.parents:
+        parent = graph.get(pid)
+        if parent.status != Status.SUCCESS and parent.item == subtask.item:
+            graph.mark(pid, Status.SUCCESS)

@@ -96,7 +96,7 @@ def _check_assignment(answer: AssignmentAnswer, s: Situation) -> list[str]:
     if s.graph is None:
         return ["there is no graph"]
     if answer.robot_subtask is None and answer.human_subtask is None:
-        taken = {sid for sid in s.assigned.values() if sid is not None}
+        taken = s.taken
         for who in s.free:
             options = takeable(s, who, taken)
             if options:

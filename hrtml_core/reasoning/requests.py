@@ -186,6 +186,11 @@ class Situation:
         return Seats(self.robot)
 
     @property
+    def taken(self) -> set[int]:
+        """The subtask ids a chef is on (`assigned`, without the free ones)."""
+        return {sid for sid in self.assigned.values() if sid is not None}
+
+    @property
     def human(self) -> int:
         return self.seats.human
 

@@ -125,7 +125,7 @@ def _assign(s: Situation) -> Schema:
     when nothing is left that it could take, so nobody waits while there is work.
     """
     graph = s.graph
-    taken = {sid for sid in s.assigned.values() if sid is not None}
+    taken = s.taken
     options: dict[str, list[int]] = {}
     for who in ROLES:
         ids: list[int] = []
@@ -197,17 +197,25 @@ def _cheapest(values: Any) -> int | None:
     return min(known) if known else None
 
 
+def _legs(s: Situation, get: Any, dests: list[int], counter: int
+          ) -> tuple[int, int, int] | None:
+    """(direct, via, on): the actions from `get`'s targets to `dests` straight, from them
+    to `counter`, and from `counter` on to `dests`; None when one way does not exist."""
+    direct = _cheapest(s.costs.between(a, d) for a in get.targets for d in dests)
+    via = _cheapest(s.costs.between(a, counter) for a in get.targets)
+    on = _cheapest(s.costs.between(counter, d) for d in dests)
+    if direct is None or via is None or on is None:
+        return None
+    return direct, via, on
+
+
 def _handoff_counters(s: Situation, get: Any, puts: list[Any], counters: list[int]) -> list[int]:
     """The counters on the way of `get`'s item to where its puts take it."""
     dests = [t for k in puts for t in k.targets]
-    direct = _cheapest(s.costs.between(a, d) for a in get.targets for d in dests)
-    if direct is None:
-        return []
     keep = []
     for c in counters:
-        via = _cheapest(s.costs.between(a, c) for a in get.targets)
-        on = _cheapest(s.costs.between(c, d) for d in dests)
-        if via is not None and on is not None and via + on <= direct + HANDOFF_DETOUR:
+        legs = _legs(s, get, dests, c)
+        if legs is not None and legs[1] + legs[2] <= legs[0] + HANDOFF_DETOUR:
             keep.append(c)
     return keep
 
@@ -289,12 +297,8 @@ with the two chefs each walking their half at once, the way then takes its longe
 
 def _saving(s: Situation, get: Any, dests: list[int], counter: int) -> int | None:
     """Actions a hand-off over `counter` takes off the way from `get` to `dests`."""
-    direct = _cheapest(s.costs.between(a, d) for a in get.targets for d in dests)
-    via = _cheapest(s.costs.between(a, counter) for a in get.targets)
-    on = _cheapest(s.costs.between(counter, d) for d in dests)
-    if direct is None or via is None or on is None:
-        return None
-    return direct - max(via, on)
+    legs = _legs(s, get, dests, counter)
+    return None if legs is None else legs[0] - max(legs[1], legs[2])
 
 
 def suggested_handoffs(s: Situation) -> list[Schema]:

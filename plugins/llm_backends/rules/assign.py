@@ -39,7 +39,7 @@ def pick(situation: Situation, who: str, exclude: set[int]) -> Subtask | None:
 
 def assign(situation: Situation) -> AssignmentAnswer:
     free = set(situation.free)
-    taken = {sid for sid in situation.assigned.values() if sid is not None}
+    taken = situation.taken
     robot = human = None
     if "robot" in free:
         robot = pick(situation, "robot", taken)
