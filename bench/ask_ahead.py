@@ -22,10 +22,12 @@ import json
 import os
 import re
 import statistics
+import sys
 import time
 from collections import Counter, defaultdict
 from pathlib import Path
 
+from hrtml_core.errors import HrtmlError
 from hrtml_core.evaluation.plan import participants, plan_trials
 from hrtml_core.evaluation.run import open_session
 from hrtml_core.framework.ahead import DISCARDED, LABEL
@@ -122,4 +124,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except HrtmlError as exc:  # a bad --llm, layout or mode: said, not a traceback
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
