@@ -47,6 +47,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from hrtml_core.errors import HrtmlError
 from hrtml_core.plugins import get_plugin_manager
 from hrtml_core.reasoning.caller import Reasoner
 from hrtml_core.reasoning.requests import RequestKind
@@ -210,4 +211,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except HrtmlError as exc:  # a bad --llm or layout, a missing model: said, not a traceback
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
