@@ -41,16 +41,17 @@ from hrtml_core.store.schema import StoreError
 MODES = ("inactive", "passive", "active", "superactive", "adaptive")
 LAYOUTS = ("tutorial", "easy", "medium", "hard")
 TIME = ("reading", "thinking", "replanning", "pace", "idle", "idle_pot", "wander", "block",
-        "wrong_ingredient", "duplicate", "working")
+        "wrong_ingredient", "duplicate", "working", "waiting")
 ADVICE = ("instructions", "followed", "right", "came_to_nothing", "misleading",
           "contradicted", "suggestions", "accepted", "useless", "help_asked", "lost_track",
-          "missed", "decisions", "routine")
+          "missed", "decisions", "routine", "unanswered")
 SHORT = {"reading": "read", "thinking": "think", "replanning": "replan", "idle_pot": "idle@pot",
          "wrong_ingredient": "wrongI", "duplicate": "dup", "working": "work",
          "instructions": "instr", "followed": "foll", "came_to_nothing": "nothing",
          "misleading": "mislead", "contradicted": "contra", "suggestions": "sugg",
          "accepted": "acc", "useless": "useless", "help_asked": "help",
-         "lost_track": "lost", "missed": "missed", "decisions": "decide",
+         "lost_track": "lost", "missed": "missed", "waiting": "wait", "unanswered": "unans",
+         "decisions": "decide",
          "blocking_robot": "robot_by_me", "blocked_by_robot": "me_by_robot"}
 
 

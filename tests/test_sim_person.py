@@ -262,3 +262,27 @@ def test_when_a_sim_speaks_does_not_depend_on_when_the_chat_was_open():
 
     late = speaking_ticks(closed_ticks=40)
     assert len(late) >= 2 and late == speaking_ticks(closed_ticks=0)
+
+
+def test_what_they_wanted_to_say_and_got_no_answer_to_costs_waiting():
+    """With the chat closed, each urge to speak (one per cool-down) is typed and waited on
+    for `unanswered` seconds; with the chat open the message is sent instead, and 0 is off."""
+    lay, view = start_view("easy")
+
+    def play(unanswered: float, can_chat: bool) -> SimHuman:
+        sim = SimHuman(lay, lay.seats.human, 5, {"initiative": 8.0, "unanswered": unanswered})
+        for t in range(240):
+            sim.take_messages(replace(view, tick=t, can_chat=can_chat))
+        return sim
+
+    closed = play(4.0, can_chat=False)
+    urges = closed.use.advice["unanswered"]
+    assert urges >= 2
+    assert closed.use.figures()["unanswered"] == urges
+    typing_only = closed.busy - closed._waiting_left
+    assert closed._waiting_left == urges * closed._ticks(4.0)
+    assert typing_only == closed.lost_ticks  # the typing counts as reading/typing time
+    off = play(0.0, can_chat=False)
+    assert off.busy == 0 and off.use.advice["unanswered"] == 0
+    spoken = play(4.0, can_chat=True)
+    assert spoken.use.advice["unanswered"] == 0 and spoken._waiting_left == 0 and spoken.said

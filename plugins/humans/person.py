@@ -96,6 +96,10 @@ HABIT = 0.2
 """Default `habit`: the share of a decision's time the next step of one's role takes."""
 ASKING = 4.0
 """Default requests for help per lost minute: an assumption (docs/humans.md), not fitted."""
+UNANSWERED = 3.0
+"""Default `unanswered`: seconds a person waits for an answer to a message that gets none."""
+UNANSWERED_WORDS = 4
+"""Words of a message typed and left unanswered (the help asks and requests are 2-6)."""
 PACE_SPREAD = 0.35
 """Lognormal shape of the time between key presses."""
 
@@ -128,6 +132,9 @@ class SimParams(BaseModel):
     habit: float = Field(default=HABIT, ge=0, le=1)
     """The next step of a role they took on (said, or agreed to) takes `habit` of a
     decision's time: a division of labour spares deliberation."""
+    unanswered: float = Field(default=UNANSWERED, ge=0, le=30)
+    """Seconds spent waiting for an answer to something they wanted to say and got no
+    answer to (the chat closed: HRT-ML's inactive robot answered nothing), on top of typing."""
     prior_trials: int = Field(default=0, ge=0, le=1000)
 
 
@@ -198,6 +205,8 @@ class SimHuman(SimulatedHuman):
         self._reading_left = 0
         """Of `busy`, the ticks still to read or type (the rest is thinking or re-planning)."""
         self._replan_left = 0
+        self._waiting_left = 0
+        """Of `busy`, the ticks still to wait for an answer that does not come."""
         self._hands_full = False
         self._tick_kind = "pace"
 
@@ -232,6 +241,9 @@ class SimHuman(SimulatedHuman):
         if self._replan_left > 0:
             self._replan_left -= 1
             return "replanning"
+        if self._waiting_left > 0:
+            self._waiting_left -= 1
+            return "waiting"
         return "thinking"
 
     def time_use(self) -> dict[str, int]:
@@ -510,11 +522,40 @@ class SimHuman(SimulatedHuman):
             WHEN[phrasing.when](view)
 
     def keep_quiet(self, view: HumanView) -> None:
-        self._talk_rng.random()  # the chance of speaking is drawn every tick, chat or not
+        """The chance of speaking is drawn every tick, chat or not (exact pairing).
+
+        With the chat closed, what they would have said gets no answer (`unanswered`):
+        they type it, wait for a reply that does not come, and go on alone."""
+        draw = self._talk_rng.random()
+        rate = self._talk_rate(view)
+        if self.params.unanswered <= 0 or draw >= rate + self._ask_per_tick:
+            return
+        if draw >= rate and not self._would_ask(view):
+            return
+        if draw < rate and not any(self._may_say(p, view) for p in PHRASINGS):
+            return
+        last = self._said_at.get("unanswered")
+        if last is not None and view.tick - last < self._cooldown:
+            return
+        self._said_at["unanswered"] = view.tick
+        self.use.count("unanswered")
+        typing = self._ticks(UNANSWERED_WORDS * self.params.reading * TYPE_FACTOR
+                             * (1 + self.load(view)))
+        waiting = self._ticks(self.params.unanswered)
+        self._spend(typing)
+        self.busy += waiting
+        self._waiting_left += waiting
+
+    def _talk_rate(self, view: HumanView) -> float:
+        blocked = self.agent.executor.status == "blocked" and WHEN["robot_near"](view)
+        return min(1.0, self._talk_per_tick * (BLOCKED_TALK if blocked else 1))
+
+    def _would_ask(self, view: HumanView) -> bool:
+        """Lost, following no advice, with no instruction on screen: they want help."""
+        return self.lost and self._advice is None and view.instruction is None
 
     def initiate(self, view: HumanView) -> str | None:
-        blocked = self.agent.executor.status == "blocked" and WHEN["robot_near"](view)
-        rate = min(1.0, self._talk_per_tick * (BLOCKED_TALK if blocked else 1))
+        rate = self._talk_rate(view)
         draw = self._talk_rng.random()  # one draw a tick, as `keep_quiet`: exact pairing
         if draw >= rate:
             return self._ask_for_help(view) if draw < rate + self._ask_per_tick else None
@@ -532,8 +573,7 @@ class SimHuman(SimulatedHuman):
         Not with an instruction on screen: it already says what the robot would have them do.
         """
         last = self._said_at.get("help")
-        if not self.lost or self._advice is not None or view.instruction is not None or \
-                (last is not None and view.tick - last < self._cooldown):
+        if not self._would_ask(view) or (last is not None and view.tick - last < self._cooldown):
             return None
         self._said_at["help"] = view.tick
         self._awaiting_help = True

@@ -14,22 +14,24 @@ from dataclasses import dataclass, field
 
 TICK_KINDS: tuple[str, ...] = (
     "reading", "thinking", "replanning", "pace", "idle", "idle_pot", "wander", "block",
-    "wrong_ingredient", "duplicate", "working")
+    "wrong_ingredient", "duplicate", "working", "waiting")
 """What one tick of the person was: reading or typing; deciding or searching; re-planning
 after an instruction that contradicted their step; between key presses; nothing they
 knew to do (`idle_pot`: while a pot cooks); one of the three mistakes; working on a step
-the robot was on too (`duplicate`); working on a step of their own."""
+the robot was on too (`duplicate`); working on a step of their own; waiting for an answer
+to a message that got none (`waiting`, the `unanswered` mechanism)."""
 
 ADVICE_KINDS: tuple[str, ...] = (
     "instructions", "followed", "ignored", "right", "came_to_nothing", "misleading",
     "contradicted", "suggestions", "accepted", "refused", "useless", "help_asked",
-    "lost_track", "missed", "decisions", "routine")
+    "lost_track", "missed", "decisions", "routine", "unanswered")
 """Counts of advice: instructions heard and their fate (followed or ignored; once followed,
 right or came to nothing; `misleading`: naming nothing on the plan; `contradicted`:
 naming another step than the one they were on), suggestions heard (accepted, refused,
 `useless`: accepted but changing nothing on the plan), requests for help, messages that
 made them lose their step (`lost_track`, overload) and instructions or answers so missed;
-and their own decisions (`decisions`), of which `routine` (a step of their role)."""
+their own decisions (`decisions`), of which `routine` (a step of their role); and messages
+they wanted to send that got no answer (`unanswered`)."""
 
 
 @dataclass
