@@ -30,8 +30,9 @@ def test_the_rule_on_constructed_estimates(task, human, llm, level):
 
 
 @pytest.mark.parametrize("task,human,llm,level", [
-    (EASY, 0.4, 0.85, "inactive"),   # a plain kitchen, a capable person: a strong robot's
-                                     # instructions save them nothing (they weigh each one)
+    (EASY, 0.4, 0.85, "passive"),    # a plain kitchen, a capable person: a strong robot's
+                                     # instructions save them nothing (they weigh each one);
+                                     # it still answers what they ask
     (EASY, 0.15, 0.85, "superactive"),  # ...but they close the gap of one out of their depth
     (MEDIUM, 0.55, 0.85, "superactive"),  # a mixed recipe: a strong robot instructs everyone
 ])
@@ -136,3 +137,14 @@ def test_the_estimates_come_from_what_the_robot_observes():
         llm.call(fallback=True, latency_ms=5000, tick_seconds=0.25, attempts=3)
         llm.advised(False)
     assert human.value < start_h and llm.value < start_l
+
+
+def test_the_quiet_level_is_the_one_given():
+    """Where the rule gives no instructions the human leads: with the chat closed
+    (`inactive`) or open for them (`passive`); a step down from superactive is unchanged."""
+    assert AdaptiveMode(quiet="passive").target(T, 0.55, 0.65) == "passive"
+    assert AdaptiveMode(quiet="inactive").target(T, 0.55, 0.65) == "inactive"
+    assert AdaptiveMode(quiet="passive").target(T, 0.3, 0.8) == "superactive"
+    assert AdaptiveMode(quiet="passive").target(T, 0.3, 0.8, interruption=0.95) == "active"
+    with pytest.raises(ValueError, match="quiet"):
+        AdaptiveMode(quiet="superactive")

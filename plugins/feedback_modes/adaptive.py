@@ -30,7 +30,12 @@ wrong advice cost more than it gave (inactive best). So:
   the robot falls silent for the capable. **Off by default** (`coach_seconds` 0): once
   the sim person weighs instructions and re-plans for them, coaching cost more than it
   taught (degraded, medium, tuning seeds pooled: -1.3 [-6.9, 4.3] against inactive);
-- otherwise inactive: a capable person leads, and a weak robot works without words;
+- otherwise the human leads: with a strong LLM at `passive` (it answers what they ask;
+  reached only with `instruct_above` above 0: with 0.3, under `rules` on easy, tuning
+  seeds 0 and 3-6 pooled, adaptive scored 164.3 against superactive's 165.0 and
+  passive's 164.3), else at `quiet` (default `inactive`: under `degraded:rules` with the
+  seventh pass's population, inactive beat passive on easy, tuning seeds pooled, while
+  passive beat inactive on medium by 2.0, within noise; `passive` may be set);
 - talk that costs this person much (the interruption estimate above
   `interruption_limit`: they stand still after most messages) steps the level
   down one (superactive -> active -> passive).
@@ -64,6 +69,10 @@ from hrtml_plugins.feedback_modes.basic import (
 from hrtml_core.framework.feedback import ModeSwitch, ModeView
 
 LEVELS = ("inactive", "passive", "active", "superactive")
+INSTRUCT_ABOVE = 0.0
+"""A strong LLM instructs a capable person only on a kitchen above this complexity."""
+QUIET = "inactive"
+"""The level when the rule gives no instructions: the human leads (see the module)."""
 AUTO = "auto"
 """Start at the level the rule gives for the first estimates (T, the priors, first calls)."""
 
@@ -83,17 +92,21 @@ class AdaptiveMode:
                  dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
                  interruption_limit: float = 0.9, strong: float = 0.72,
                  failing: float = 0.5, coach_seconds: float = 0.0,
-                 coach_above: float = 0.3, instruct_above: float = 0.0,
-                 start: str = AUTO) -> None:
+                 coach_above: float = 0.3, instruct_above: float | None = None,
+                 start: str = AUTO, quiet: str | None = None) -> None:
         if start not in (*LEVELS, AUTO):
             raise ValueError(f"start must be one of {(*LEVELS, AUTO)}, not {start!r}")
+        quiet = quiet or QUIET
+        if quiet not in ("inactive", "passive"):
+            raise ValueError(f"quiet must be 'inactive' or 'passive', not {quiet!r}")
+        self.quiet = quiet
         self.every_seconds = every_seconds
         self.margin = margin
         self.strong = strong
         self.failing = failing
         self.coach_seconds = coach_seconds
         self.coach_above = coach_above
-        self.instruct_above = instruct_above
+        self.instruct_above = INSTRUCT_ABOVE if instruct_above is None else instruct_above
         self.settle_seconds = settle_seconds
         self.dwell_seconds = dwell_seconds
         self.warmup_seconds = warmup_seconds
@@ -142,7 +155,9 @@ class AdaptiveMode:
         strong = self._strong and (task > self.instruct_above or not self._human_above)
         superactive = strong or (out_of_depth and self._llm_works)
         self._costly = _above(self._costly, interruption, self.interruption_limit, m)
-        goal = "superactive" if superactive else "inactive"
+        # No instructions: a strong LLM still answers what the human asks (passive); a weak
+        # one's answers cost more than they give, so the quiet level is `quiet`.
+        goal = "superactive" if superactive else "passive" if self._strong else self.quiet
         if self._costly:
             goal = {"superactive": "active", "active": "passive"}.get(goal, goal)
         return goal
