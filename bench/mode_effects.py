@@ -7,10 +7,12 @@ Reads an `hrtml eval` store (nothing is played): the simulated person's own coun
 - the score, and the person's seconds reading/typing, thinking, re-planning after a
   contradicting instruction, between key presses (pace), lost (idle; idle while a pot
   cooks), wandering, blocking, fetching a wrong ingredient, on a step the robot was on
-  too (duplicate), and on a step of their own (working);
+  too (duplicate), on a step of their own (working), and waiting for an answer that
+  never came (wait: the chat closed);
 - the robot's still share, and the ticks it stood still next to the person;
 - the advice: instructions heard / followed / right / came to nothing / misleading /
-  contradicting their step; suggestions heard / accepted / useless; requests for help.
+  contradicting their step; suggestions heard / accepted / useless; requests for help;
+  messages they wanted to send and got no answer to (unans).
 
     python bench/mode_effects.py /tmp/people-0.db [--json FILE]
     python bench/mode_effects.py --study /tmp/s0.db /tmp/s3.db ...
