@@ -73,25 +73,30 @@ def test_a_slow_backend_has_every_call_it_answered_in_the_store(tmp_path, broken
 
 
 class Stuck(Backend):
-    """Answers everything at once but one kind, which waits until released."""
+    """Answers everything at once but one kind, which waits until released (after its
+    first `after` calls: the first assignment is asked before the clock starts)."""
 
     name = "stuck"
 
-    def __init__(self, kind: RequestKind = RequestKind.ASSIGN) -> None:
+    def __init__(self, kind: RequestKind = RequestKind.ASSIGN, after: int = 0) -> None:
         self.rules = RulesBackend()
         self.kind = kind
+        self.after = after
         self.release = threading.Event()
         self.answered = threading.Event()
 
     def complete(self, request: Request) -> Completion:
         if request.kind == self.kind:
+            self.after -= 1
+            if self.after >= 0:
+                return self.rules.complete(request)
             self.release.wait(30)
             self.answered.set()
         return self.rules.complete(request)
 
 
 def test_a_call_still_running_when_a_wall_clock_trial_ends_is_recorded_cancelled(tmp_path):
-    backend = Stuck()
+    backend = Stuck(after=1)
     store = Store(tmp_path / "s.db")
     session = Session(SessionConfig(layout="easy", mode="passive", seconds=1.0,
                                     virtual_clock=False),

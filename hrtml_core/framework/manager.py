@@ -17,7 +17,7 @@ from hrtml_core.graph.subtask import OPEN_STATUSES, Role, Status, Subtask, TaskT
 from hrtml_core.kitchen.seats import Seats
 from hrtml_core.kitchen.state import Event, EventKind, KitchenState
 from hrtml_core.reasoning.caller import CallRecord, Reasoner
-from hrtml_core.reasoning.checks import check_answer
+from hrtml_core.reasoning.checks import check_answer, takeable
 from hrtml_core.reasoning.instructions import cost_from
 from hrtml_core.reasoning.requests import AssignmentAnswer, RequestKind, Situation, StatusAnswer
 
@@ -108,6 +108,30 @@ class Manager:
         return self._assigned["human"] is not None and \
             tick - self._progress_tick.get("human", tick) >= STALE_TICKS
 
+    def robot_may_take_over(self, graph: SubtaskGraph, situation: Situation) -> bool:
+        """The free robot may take the stale human's subtask over: it could do it with
+        what it holds and reach it. Else taking it back only re-assigns it to the human
+        (a new instruction to read) while they carry what it needs (an onion to put)."""
+        sid = self._assigned["human"]
+        if self._assigned["robot"] is not None or sid is None or sid not in graph or \
+                not self.human_stale(situation.state.timestep):
+            return False
+        node = graph.get(sid)
+        robot = situation.state.chefs[self.index("robot")]
+        return feasible(node, robot.held, situation.layout) and \
+            cost_from(node, robot.cell, situation.costs) is not None
+
+    def release_stale_human(self, graph: SubtaskGraph, situation: Situation) -> bool:
+        """Before asking a slow backend: a free robot with nothing it could take gets the
+        stale human's subtask offered, as the rules backend's re-ask does at once
+        (`finish`), instead of one call later. True when the subtask was taken back."""
+        if not self.robot_may_take_over(graph, situation) or takeable(
+                replace(situation, graph=graph, assigned=dict(self._assigned)), "robot",
+                {sid for sid in self._assigned.values() if sid is not None}):
+            return False
+        self.release(graph, "human", "stale: offered to the robot")
+        return True
+
     # ------------------------------------------------------------ changing --
     def reset(self) -> None:
         """A new graph: nobody has a subtask of it yet."""
@@ -136,16 +160,15 @@ class Manager:
         self.record(result.record)
         answer = result.answer
         assert isinstance(answer, AssignmentAnswer)
-        if answer.robot_subtask is None and self._assigned["robot"] is None \
-                and self.human_stale(situation.state.timestep) and \
-                self.reasoner.inline:
+        if answer.robot_subtask is None and self.reasoner.inline and \
+                self.robot_may_take_over(graph, situation):
             # Keep the robot busy: the human is not doing its subtask, so it is free to take.
             self.release(graph, "human")
             situation = replace(situation, free=self.free(), assigned=dict(self._assigned))
             result = self.reasoner.call(RequestKind.ASSIGN, situation)
             self.record(result.record)
             answer = result.answer
-        elif answer.robot_subtask is None and self.human_stale(situation.state.timestep):
+        elif answer.robot_subtask is None and self.robot_may_take_over(graph, situation):
             self.release(graph, "human")  # the next call may give it to the robot
         return self.apply_assignment(graph, answer, situation.state, situation.costs,
                                      result.record)

@@ -146,6 +146,20 @@ class Session(Dialogue):
         self.reasoner.warm(self._situation())  # the prompts' fixed parts, before play
         graph = self.coordinator.start_order(self._situation())
         self._log.revisions.append(("initial graph", None, [f"{len(graph)} subtasks"]))
+        if not self.reasoner.inline:
+            self._first_assignment(graph)
+
+    def _first_assignment(self, graph: SubtaskGraph) -> None:
+        """Both chefs' first subtasks, asked before the clock starts, as the first graph
+        is: asked on tick 0, a slow backend's answer would idle both chefs for as long
+        as it takes. (An inline backend answers on tick 0 at no cost, as before.)"""
+        situation = self.manager.prepare(graph, self._situation())
+        if situation is None:
+            return
+        result = self.reasoner.call(RequestKind.ASSIGN, situation)
+        assignment = self.manager.finish(graph, result, situation)
+        if assignment is not None:
+            self._note_assignment(assignment)
 
     def _situation(self, **kw: Any) -> Situation:
         order = self.kitchen.scorer.current_order(self.soups)
@@ -254,6 +268,8 @@ class Session(Dialogue):
         ahead); then, if its step ends soon, the robot's next one is asked ahead."""
         self._take_prefetched(graph)
         if self.manager.free() and not self.runner.busy("assign"):
+            if not self.reasoner.inline:
+                self.manager.release_stale_human(graph, self._situation())
             skip = ("robot",) if self.ahead.covers_robot(self.manager.assigned_to("human")) \
                 else ()
             situation = self.manager.prepare(graph, self._situation(), skip=skip)
