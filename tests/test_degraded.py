@@ -32,22 +32,31 @@ def test_the_llm_form_parses_and_bad_parameters_are_one_line_errors(pm):
 def test_latency_is_charged_on_the_virtual_clock_without_waiting(pm):
     lay = load_layout("easy")
 
-    def first_robot_move(llm: str) -> tuple[int, float]:
+    def robot_waits_for_its_second_subtask(llm: str) -> tuple[int, float]:
+        """Ticks the robot has no subtask between its first and its second (the first is
+        asked before the clock starts; asking ahead is off, so the wait is the call's)."""
         session = Session(SessionConfig(layout="easy", mode="inactive", backend=llm,
-                                        seconds=10), GreedyHuman(lay, lay.seats.human, 0),
-                          pm=built_in_pm())
-        robot = session.seats.robot
-        start = session.kitchen.reset().chefs[robot].cell
+                                        seconds=20, ask_ahead=False),
+                          GreedyHuman(lay, lay.seats.human, 0), pm=built_in_pm())
         calls = []
         session.manager.record = lambda r: (calls.append(r), session._note_call(r))
-        for tick in range(40):
+        session.start()  # a slow backend's first assignment; rules answer on tick 0
+        if session.manager.assigned_to("robot") is None:
             session.tick()
-            if session.state.chefs[robot].cell != start:
-                return tick, max(c.latency_ms for c in calls)
-        return 40, max(c.latency_ms for c in calls)
+        first, waited = session.manager.assigned_to("robot"), 0
+        assert first is not None
+        for _ in range(80):
+            session.tick()
+            now = session.manager.assigned_to("robot")
+            if now is None:
+                waited += 1
+            elif now != first:
+                break
+        return waited, max(c.latency_ms for c in calls)
 
-    fast, fast_ms = first_robot_move("rules")
-    slow, slow_ms = first_robot_move("degraded:rules?latency=2&spread=0&wrong_assign=0")
+    fast, fast_ms = robot_waits_for_its_second_subtask("rules")
+    slow, slow_ms = robot_waits_for_its_second_subtask(
+        "degraded:rules?latency=2&spread=0&wrong_assign=0")
     assert fast <= 2 and slow >= 8  # 2 s of thinking at 0.25-s ticks
     assert slow_ms >= 2000 > fast_ms
 
