@@ -15,13 +15,13 @@ EASY, MEDIUM, HARD = 0.21, 0.33, 0.73  # task_complexity of the built-in layouts
 
 @pytest.mark.parametrize("task,human,llm,level", [
     (T, 0.3, 0.8, "superactive"),    # C_h < T, C_l strong: the robot closes the gap
-    (T, 0.3, 0.65, "superactive"),   # C_h < T, C_l weak but working: out of their depth
+    (T, 0.3, 0.55, "superactive"),   # C_h < T, C_l weak but working: out of their depth
     (T, 0.3, 0.3, "inactive"),       # C_h < T, C_l failing: its advice would mislead
-    (T, 0.55, 0.65, "inactive"),     # C_h > T, C_l weak: the human leads
+    (T, 0.55, 0.55, "inactive"),     # C_h > T, C_l weak: the human leads
     (T, 0.55, 0.8, "superactive"),   # C_h > T, C_l strong: right instructions save decisions
-    (EASY, 0.4, 0.68, "inactive"),   # an easy kitchen, a slow robot: inactive
-    (MEDIUM, 0.55, 0.68, "inactive"),  # past the first seconds: a capable person leads
-    (HARD, 0.55, 0.68, "superactive"),
+    (EASY, 0.4, 0.58, "inactive"),   # an easy kitchen, a slow robot: inactive
+    (MEDIUM, 0.55, 0.58, "inactive"),  # past the first seconds: a capable person leads
+    (HARD, 0.55, 0.58, "superactive"),
     (HARD, 0.55, 0.4, "inactive"),   # ...unless the robot is clearly failing
     (EASY, 0.4, 0.85, "superactive"),  # a strong robot instructs on any kitchen by default
 ])
@@ -43,16 +43,16 @@ def test_instruct_above_keeps_a_strong_robot_quiet_on_a_plain_kitchen(task, huma
 def test_a_newcomer_to_a_demanding_kitchen_is_coached_first():
     # within coach_seconds of a kitchen with a mixed recipe (T above coach_above)
     coach = {"coach_seconds": 10.0}
-    assert AdaptiveMode(**coach).target(MEDIUM, 0.55, 0.68, seconds=5) == "superactive"
-    assert AdaptiveMode(**coach).target(MEDIUM, 0.55, 0.68, seconds=12) == "inactive"
-    assert AdaptiveMode(**coach).target(EASY, 0.55, 0.68, seconds=5) == "inactive"  # plain
+    assert AdaptiveMode(**coach).target(MEDIUM, 0.55, 0.58, seconds=5) == "superactive"
+    assert AdaptiveMode(**coach).target(MEDIUM, 0.55, 0.58, seconds=12) == "inactive"
+    assert AdaptiveMode(**coach).target(EASY, 0.55, 0.58, seconds=5) == "inactive"  # plain
     assert AdaptiveMode(**coach).target(MEDIUM, 0.55, 0.4, seconds=5) == "inactive"  # failing
-    assert AdaptiveMode().target(MEDIUM, 0.55, 0.68, seconds=0) == "inactive"  # off by default
+    assert AdaptiveMode().target(MEDIUM, 0.55, 0.58, seconds=0) == "inactive"  # off by default
 
 
 def test_coaching_ends_with_a_switch_once_the_newcomer_has_had_it():
     mode = AdaptiveMode(coach_seconds=10.0)
-    medium = {"task": MEDIUM, "human": 0.5, "llm": 0.68, "interruption": 0.3, "calls": 1.0}
+    medium = {"task": MEDIUM, "human": 0.5, "llm": 0.58, "interruption": 0.3, "calls": 1.0}
     switches = [s for v in views(medium, range(120)) if (s := mode.observe(v))]
     assert [(s.from_mode, s.to_mode) for s in switches] == [("adaptive", "superactive"),
                                                             ("superactive", "inactive")]
@@ -68,11 +68,11 @@ def test_strong_must_also_clear_the_task():
 
 def test_costly_talk_steps_the_level_down():
     assert AdaptiveMode().target(T, 0.3, 0.8, interruption=0.95) == "active"
-    assert AdaptiveMode().target(EASY, 0.4, 0.65, interruption=0.95) == "inactive"
+    assert AdaptiveMode().target(EASY, 0.4, 0.55, interruption=0.95) == "inactive"
 
 
 def test_auto_start_takes_the_level_of_the_first_estimates():
-    slow = {"task": EASY, "human": 0.5, "llm": 0.68, "interruption": 0.3, "calls": 1.0}
+    slow = {"task": EASY, "human": 0.5, "llm": 0.58, "interruption": 0.3, "calls": 1.0}
     fast = {**slow, "llm": 0.725}
     hard = {**slow, "task": HARD}
     for stats, level in ((slow, "inactive"), (fast, "superactive"), (hard, "superactive")):
@@ -142,8 +142,8 @@ def test_the_estimates_come_from_what_the_robot_observes():
 def test_the_quiet_level_is_the_one_given():
     """Where the rule gives no instructions the human leads: with the chat closed
     (`inactive`) or open for them (`passive`); a step down from superactive is unchanged."""
-    assert AdaptiveMode(quiet="passive").target(T, 0.55, 0.65) == "passive"
-    assert AdaptiveMode(quiet="inactive").target(T, 0.55, 0.65) == "inactive"
+    assert AdaptiveMode(quiet="passive").target(T, 0.55, 0.55) == "passive"
+    assert AdaptiveMode(quiet="inactive").target(T, 0.55, 0.55) == "inactive"
     assert AdaptiveMode(quiet="passive").target(T, 0.3, 0.8) == "superactive"
     assert AdaptiveMode(quiet="passive").target(T, 0.3, 0.8, interruption=0.95) == "active"
     with pytest.raises(ValueError, match="quiet"):

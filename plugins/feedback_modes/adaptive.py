@@ -19,6 +19,12 @@ superactive 22.5 against inactive 13.9), while on easy and medium its late and
 wrong advice cost more than it gave (inactive best). So:
 
 - C_l above `strong` (and above T): superactive, the robot closes whatever gap there is,
+  `strong` 0.62 since the seventh pass (0.72 before): with the refit population (skill
+  0.08) superactive was the best fixed level on every layout of the tuning seeds under
+  `degraded:rules` too (easy 66.2 against 58.3), and the degraded robot's C_l at its first
+  call is 0.69-0.70, so 0.72 left easy and medium at inactive (adaptive −8.0 and −7.3
+  against superactive, tuning seeds pooled); at 0.62 it played superactive throughout and
+  tied it (docs/evaluation.md, seventh pass);
   on a kitchen above `instruct_above` or for a person out of their depth. The default
   0 instructs on any kitchen: a threshold of 0.3 (inactive for a capable person on easy)
   cost adaptive 2.2 points in each layout under plain `rules` against the rule without it
@@ -69,6 +75,8 @@ from hrtml_plugins.feedback_modes.basic import (
 from hrtml_core.framework.feedback import ModeSwitch, ModeView
 
 LEVELS = ("inactive", "passive", "active", "superactive")
+STRONG = 0.62
+"""C_l above this (and above T) is an LLM whose instructions pay for anyone."""
 INSTRUCT_ABOVE = 0.0
 """A strong LLM instructs a capable person only on a kitchen above this complexity."""
 QUIET = "inactive"
@@ -90,7 +98,7 @@ class AdaptiveMode:
     def __init__(self, every_seconds: float = 20.0, margin: float = 0.03,
                  settle_seconds: float = 2.0,
                  dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
-                 interruption_limit: float = 0.9, strong: float = 0.72,
+                 interruption_limit: float = 0.9, strong: float | None = None,
                  failing: float = 0.5, coach_seconds: float = 0.0,
                  coach_above: float = 0.3, instruct_above: float | None = None,
                  start: str = AUTO, quiet: str | None = None) -> None:
@@ -102,7 +110,7 @@ class AdaptiveMode:
         self.quiet = quiet
         self.every_seconds = every_seconds
         self.margin = margin
-        self.strong = strong
+        self.strong = STRONG if strong is None else strong
         self.failing = failing
         self.coach_seconds = coach_seconds
         self.coach_above = coach_above
