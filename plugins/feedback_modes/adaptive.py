@@ -38,10 +38,11 @@ wrong advice cost more than it gave (inactive best). So:
   taught (degraded, medium, tuning seeds pooled: -1.3 [-6.9, 4.3] against inactive);
 - otherwise the human leads: with a strong LLM at `passive` (it answers what they ask;
   reached only with `instruct_above` above 0: with 0.3, under `rules` on easy, tuning
-  seeds 0 and 3-6 pooled, adaptive scored 164.3 against superactive's 165.0 and
-  passive's 164.3), else at `quiet` (default `inactive`: under `degraded:rules` with the
-  seventh pass's population, inactive beat passive on easy, tuning seeds pooled, while
-  passive beat inactive on medium by 2.0, within noise; `passive` may be set);
+  seeds 0 and 3-6 pooled, with the seventh pass's first refit (skill 0.35), adaptive
+  scored 164.3 against superactive's 165.0 and passive's 164.3), else at `quiet`
+  (default `inactive`; with that population under `degraded:rules` inactive beat passive
+  on easy, while passive beat inactive on medium by 2.0, within noise; `passive` may be
+  set);
 - talk that costs this person much (the interruption estimate above
   `interruption_limit`: they stand still after most messages) steps the level
   down one (superactive -> active -> passive).
