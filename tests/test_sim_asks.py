@@ -43,16 +43,35 @@ def test_every_request_for_help_is_read_as_one(layout):
         assert u.query_type == 0 and u.intent == Intent.NEXT_STEP, text
 
 
-def test_a_lost_person_asks_and_follows_the_answer():
-    _, human = _play("passive", {**LOST, "asking": 30.0}, seconds=60)
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+def test_a_lost_persons_every_request_is_answered_with_a_step_or_nothing_now(seed):
+    _, human = _play("passive", {**LOST, "asking": 30.0}, seconds=60, seed=seed)
     asked = [t for t in human.said if t in HELP_ASKS]
     assert asked and len(asked) == human.asked_help
     answers = [m for m in human.heard if m.kind == "answer"]
     assert len(answers) == len(asked)  # every request answered, none left waiting
     assert all(not m.awaiting for m in answers)
-    steps = [m for m in answers if read_instruction(m.text) is not None]
-    assert steps and all(m.text == NOTHING_NOW for m in answers if m not in steps)
-    assert human.followed >= 1  # trust 1: a named step is taken as advice
+    assert all(read_instruction(m.text) is not None or m.text == NOTHING_NOW
+               for m in answers)
+
+
+def test_a_lost_person_follows_the_step_the_answer_names():
+    """Asked at the start, when onions are ready for them: the answer names a step, and
+    the person (trust 1, knowing nothing of the plan) goes and does it."""
+    lay = load_layout("easy")
+    human = SimHuman(lay, lay.seats.human, 1, {**LOST, "asking": 0.0})
+    session = Session(SessionConfig(layout="easy", mode="passive", human="sim", seed=1,
+                                    seconds=60), human, pm=built_in_pm())
+    session.start()
+    human.lost = True
+    text = human._ask_for_help(session.human_view())  # what they would say, now
+    assert text in HELP_ASKS
+    reply = session.say(text)
+    assert reply is not None and reply.kind == "answer"
+    assert read_instruction(reply.text) is not None  # a step, worded as an instruction
+    for _ in range(120):
+        session.tick()
+    assert human.followed >= 1
 
 
 def test_nobody_asks_at_rate_zero_or_with_the_chat_closed():
