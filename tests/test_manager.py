@@ -335,3 +335,37 @@ def test_a_pot_started_for_a_request_settles_the_plans_start_of_that_pot():
     assert w.graph.get(temp.id).status == Status.SUCCESS
     assert w.graph.get(plan.id).status == Status.SUCCESS
     assert any(c.subtask == plan.id and c.new == "SUCCESS" and c.chef is None for c in changes)
+
+
+def test_a_pot_started_early_leaves_out_the_ingredients_not_yet_in_it():
+    # "start the pot now" with one onion in: the soup cooks without the other two, so
+    # their puts (narrowed to that pot) and their gets must not be assigned any more
+    # (a cooking pot takes nothing: a person carried an ingredient to it for 130 ticks).
+    w = World()
+    puts = [s for s in w.graph.subtasks if s.task_type == TaskType.PUTTING and s.item == "onion"]
+    gets = {s.id for p in puts for s in (w.graph.get(i) for i in p.parents) if s.item == "onion"}
+    pot = puts[0].targets[0]
+    first = puts[0]
+    w.graph.mark(next(iter(w.graph.get(i) for i in first.parents)).id, Status.SUCCESS)
+    w.graph.update(first.id, status=Status.EXECUTING, assignee="robot")
+    w.manager._assigned["robot"] = first.id
+    w.hold("robot", "onion")
+    w.manager.observe(w.graph, [w.event("robot", EventKind.ADDED_TO_POT, pot, "onion")],
+                      w.state)
+    assert w.graph.get(first.id).status == Status.SUCCESS
+    left = [p for p in puts if p.id != first.id]
+    assert all(tuple(w.graph.get(p.id).targets) == (pot,) for p in left)  # narrowed
+    w.graph.update(left[0].id, status=Status.EXECUTING, assignee="human")  # on its way
+    w.manager._assigned["human"] = left[0].id
+    temp = Subtask(id=w.graph.next_id(), name="Start cooking", task_type=TaskType.OPERATING,
+                   targets=[pot])
+    w.graph.apply(AddEmergency(subtask=temp))
+    changes = w.manager.observe(w.graph, [w.event("robot", EventKind.STARTED_COOKING, pot,
+                                                  "soup")], w.state)
+    for p in left:
+        assert w.graph.get(p.id).status == Status.SUCCESS
+        assert any(c.subtask == p.id and "left out" in c.note for c in changes)
+    assert all(w.graph.get(g).status == Status.SUCCESS for g in gets)
+    assert w.manager.assigned_to("human") is None  # free of a step nobody can do now
+    assert all(s.status == Status.SUCCESS for s in w.graph.subtasks
+               if s.task_type == TaskType.OPERATING)

@@ -312,17 +312,26 @@ class Manager:
     def _settle_started_pot(self, graph: SubtaskGraph, node: Subtask, event: Event
                             ) -> list[StatusChange]:
         """A pot started by one "Start cooking" step (a temporary one the human asked for,
-        say) is started for every other step narrowed to that pot: left open, it would be
-        assigned on a cooking pot, where interacting does nothing, for the rest of the trial."""
+        say) is started for every other step narrowed to that pot, and the ingredients not
+        yet put in it are left out (the soup cooks without them): left open, those steps
+        would be assigned on a cooking pot, where interacting does nothing, until overdue
+        and again (a person carried a tomato to a cooking pot for 130 ticks)."""
         changes: list[StatusChange] = []
         for s in graph.subtasks:
-            if s.id == node.id or s.task_type != TaskType.OPERATING or \
-                    s.status == Status.SUCCESS or tuple(s.targets) != (event.position,):
+            if s.id == node.id or s.task_type not in (TaskType.OPERATING, TaskType.PUTTING) \
+                    or s.status == Status.SUCCESS or tuple(s.targets) != (event.position,):
                 continue
-            self._unassign(s.id)
-            changes.append(StatusChange(s.id, s.name, s.status.value, Status.SUCCESS.value,
-                                        None, f"pot started by subtask {node.id}"))
-            changes += self._mark_done(graph, s.id)
+            why = f"pot started by subtask {node.id}" if s.task_type == TaskType.OPERATING \
+                else f"left out: the pot was started by subtask {node.id} without it"
+            # An ingredient left out is not fetched either (its "get" steps go with it).
+            fetch = [graph.get(pid) for pid in s.parents] \
+                if s.task_type == TaskType.PUTTING else []
+            for step in [*(f for f in fetch if f.item == s.item and
+                           f.status != Status.SUCCESS), s]:
+                self._unassign(step.id)
+                changes.append(StatusChange(step.id, step.name, step.status.value,
+                                            Status.SUCCESS.value, None, why))
+                changes += self._mark_done(graph, step.id)
         return changes
 
     def _unassign(self, sid: int) -> None:
