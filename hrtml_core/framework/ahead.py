@@ -188,6 +188,11 @@ class AskAhead:
         return []
 
     # ------------------------------------------------------------- taking --
+    @property
+    def answered(self) -> bool:
+        """A prefetched answer has come and waits to be taken."""
+        return self.prefetch is not None and self.prefetch.result is not None
+
     def take(self, now: Situation, tick: int) -> Outcome | None:
         """The robot is free: the prefetched answer, if one has come, applied or not.
 

@@ -125,9 +125,10 @@ class Manager:
         """Before asking a slow backend: a free robot with nothing it could take gets the
         stale human's subtask offered, as the rules backend's re-ask does at once
         (`finish`), instead of one call later. True when the subtask was taken back."""
-        if not self.robot_may_take_over(graph, situation) or takeable(
-                replace(situation, graph=graph, assigned=dict(self._assigned)), "robot",
-                {sid for sid in self._assigned.values() if sid is not None}):
+        if not self.robot_may_take_over(graph, situation):
+            return False
+        now = replace(situation, graph=graph, assigned=dict(self._assigned))
+        if takeable(now, "robot", now.taken):
             return False
         self.release(graph, "human", "stale: offered to the robot")
         return True

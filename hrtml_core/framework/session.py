@@ -292,8 +292,8 @@ class Session(Dialogue):
     def _take_prefetched(self, graph: SubtaskGraph) -> None:
         """The robot is free and its next assignment was asked ahead: apply the answer if
         it is still takeable now, else record it discarded (and ask as before)."""
-        if "robot" not in self.manager.free():
-            return
+        if not self.ahead.answered or "robot" not in self.manager.free():
+            return  # (no situation is built on the ticks nothing waits)
         now = replace(self._situation(), free=self.manager.free())
         outcome = self.ahead.take(now, self.state.timestep)
         if outcome is None:

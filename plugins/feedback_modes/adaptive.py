@@ -99,23 +99,22 @@ class AdaptiveMode:
     def __init__(self, every_seconds: float = 20.0, margin: float = 0.03,
                  settle_seconds: float = 2.0,
                  dwell_seconds: float = 10.0, warmup_seconds: float = 6.0,
-                 interruption_limit: float = 0.9, strong: float | None = None,
+                 interruption_limit: float = 0.9, strong: float = STRONG,
                  failing: float = 0.5, coach_seconds: float = 0.0,
-                 coach_above: float = 0.3, instruct_above: float | None = None,
-                 start: str = AUTO, quiet: str | None = None) -> None:
+                 coach_above: float = 0.3, instruct_above: float = INSTRUCT_ABOVE,
+                 start: str = AUTO, quiet: str = QUIET) -> None:
         if start not in (*LEVELS, AUTO):
             raise ValueError(f"start must be one of {(*LEVELS, AUTO)}, not {start!r}")
-        quiet = quiet or QUIET
         if quiet not in ("inactive", "passive"):
             raise ValueError(f"quiet must be 'inactive' or 'passive', not {quiet!r}")
         self.quiet = quiet
         self.every_seconds = every_seconds
         self.margin = margin
-        self.strong = STRONG if strong is None else strong
+        self.strong = strong
         self.failing = failing
         self.coach_seconds = coach_seconds
         self.coach_above = coach_above
-        self.instruct_above = INSTRUCT_ABOVE if instruct_above is None else instruct_above
+        self.instruct_above = instruct_above
         self.settle_seconds = settle_seconds
         self.dwell_seconds = dwell_seconds
         self.warmup_seconds = warmup_seconds
